@@ -1,0 +1,54 @@
+"""The error types of gesturelab's model layer.
+
+Every error a user can cause derives from :class:`GestureLabError`, so the
+command line can turn any of them into a one-line message and exit code 2,
+and the property tests can say "parses or raises GestureLabError".
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+class GestureLabError(Exception):
+    """Root of every error that bad input can cause."""
+
+
+class GstFormatError(GestureLabError, ValueError):
+    """A `.gst` file that does not follow the format.
+
+    The message reads ``file:line: what was expected, what was found`` (the
+    line is omitted for whole-file errors, as the format page shows).
+    """
+
+    def __init__(self, path: str, line: int | None, message: str) -> None:
+        self.path = path
+        self.line = line
+        self.detail = message
+        where = f"{path}:{line}" if line is not None else path
+        super().__init__(f"{where}: {message}")
+
+
+class UnknownJointError(GestureLabError, KeyError):
+    """A name that is not an H-Anim joint, with the closest valid names."""
+
+    def __init__(self, name: str, valid: Iterable[str]) -> None:
+        self.name = name
+        self.suggestions = tuple(difflib.get_close_matches(name, list(valid), n=3, cutoff=0.6))
+        super().__init__(name)
+
+    def __str__(self) -> str:
+        msg = f"unknown joint {self.name!r}"
+        if self.suggestions:
+            alts = " or ".join(repr(s) for s in self.suggestions)
+            msg += f"; did you mean {alts}?"
+        return msg
+
+
+class InvalidGestureError(GestureLabError, ValueError):
+    """A gesture value whose fields contradict each other (shape, norms, times)."""
+
+
+class ProfileError(GestureLabError, ValueError):
+    """A settings or body profile file that is missing, malformed or implausible."""

@@ -1,0 +1,341 @@
+"""Reading and writing `.gst` gesture take files (``shared/gst-format.md``).
+
+The reader accepts every file the original library wrote: comments, blank
+lines, tabs, CRLF, H-Anim 1.1 and 2.0 joint names, signs that flip between
+frames, near-unit quaternions (normalised and counted). Every error names the
+file and line, what was expected and what was found. The writer writes only
+the original format, with H-Anim 1.1 names where they exist.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from .exceptions import GstFormatError, InvalidGestureError, UnknownJointError
+from .gesture import Gesture, expected_frame_range
+from .skeleton import canonical_joint_name, default_skeleton
+
+QuaternionOrder = Literal["wxyz", "xyzw"]
+
+#: Norms within 1 +- this are normalised on reading; others are errors.
+NORM_TOLERANCE = 0.01
+#: Decimal places of quaternion components written by :func:`format_gst`.
+QUATERNION_DECIMALS = 6
+
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity)",
+                     re.IGNORECASE)
+_SPLIT = re.compile(r"[ \t]+")
+_HEADER_KEYS = ("name", "nparameters", "framerate", "duration")
+
+
+@dataclass(frozen=True)
+class GstFile:
+    """A take read from a file, with what the reader noticed.
+
+    Attributes:
+        gesture: the take.
+        path: the file it came from (as given).
+        normalized: how many quaternions had a norm off 1 (within tolerance) and were normalised.
+        frame_lines: shape (frames,), the 1-based line of each frame's ``*``.
+        warnings: things worth telling a person (e.g. data that look like x, y, z, w order).
+    """
+
+    gesture: Gesture
+    path: str
+    normalized: int = 0
+    frame_lines: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), repr=False)
+    warnings: tuple[str, ...] = ()
+
+
+def _lines(text: str) -> list[str]:
+    # Accept LF and CRLF (and a stray CR at the end of a line).
+    return text.replace("\r\n", "\n").split("\n")
+
+
+def _number(tok: str, path: str, lineno: int, what: str) -> float:
+    if not _NUMBER.fullmatch(tok):
+        raise GstFormatError(path, lineno, f"expected {what}, found {tok!r}")
+    return float(tok)
+
+
+def parse_gst(data: str | bytes, path: str = "<string>", *,
+              order: QuaternionOrder = "wxyz") -> GstFile:
+    """Parse the text of a `.gst` file.
+
+    Args:
+        data: the file's contents (bytes are decoded as UTF-8).
+        path: the name used in error messages.
+        order: quaternion component order in the file: ``"wxyz"`` (the format's)
+            or ``"xyzw"`` (files written by other tools).
+
+    Returns:
+        The take and what the reader noticed.
+
+    Raises:
+        GstFormatError: the file does not follow the format; the message says
+            where, what was expected and what was found.
+    """
+    if order not in ("wxyz", "xyzw"):
+        raise ValueError(f"order must be 'wxyz' or 'xyzw', got {order!r}")
+    if isinstance(data, bytes | bytearray | memoryview):
+        raw = bytes(data)
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as e:
+            line = raw[: e.start].count(b"\n") + 1
+            raise GstFormatError(path, line, f"expected UTF-8 text, found byte 0x{raw[e.start]:02x}"
+                                 ) from None
+    else:
+        text = data
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    if "\x00" in text:
+        line = text[: text.index("\x00")].count("\n") + 1
+        raise GstFormatError(path, line, "expected text, found a NUL byte")
+
+    # Meaningful lines: (lineno, stripped text), comments and blanks dropped.
+    content: list[tuple[int, str]] = []
+    for i, line in enumerate(_lines(text), start=1):
+        s = line.strip(" \t\r")
+        if not s or s.startswith("#"):
+            continue
+        content.append((i, s))
+    pos = 0
+    end_line = len(_lines(text))
+
+    def take(expect: str) -> tuple[int, str]:
+        nonlocal pos
+        if pos >= len(content):
+            raise GstFormatError(path, end_line, f"expected {expect}, found end of file")
+        item = content[pos]
+        pos += 1
+        return item
+
+    def key(name: str) -> None:
+        ln, s = take(f"the key {name!r}")
+        if s != name:
+            raise GstFormatError(path, ln, f"expected the key {name!r} alone on its line, found {s!r}")
+
+    key("name")
+    ln, gname = take("the gesture's name")
+    if gname == "*" or gname in _HEADER_KEYS[1:]:
+        raise GstFormatError(path, ln, f"expected the gesture's name, found {gname!r}")
+    key("nparameters")
+    ln, s = take("the number of parameters")
+    if not re.fullmatch(r"\+?\d+", s):
+        raise GstFormatError(path, ln, f"expected the number of parameters (an integer >= 0), "
+                                       f"found {s!r}")
+    nparams = int(s)
+    params: dict[str, float] = {}
+    for k in range(nparams):
+        ln, s = take(f"parameter {k + 1} of {nparams} ('name value')")
+        toks = _SPLIT.split(s)
+        if len(toks) != 2:
+            raise GstFormatError(path, ln, f"expected 'parameter_name value' (parameter {k + 1} "
+                                           f"of {nparams}), found {s!r}")
+        pname, pval = toks
+        if pname in _HEADER_KEYS or pname == "*":
+            raise GstFormatError(path, ln, f"expected {nparams} parameter lines, found the key "
+                                           f"{pname!r} after {k}")
+        v = _number(pval, path, ln, f"a number for parameter {pname!r}")
+        if not np.isfinite(v):
+            raise GstFormatError(path, ln, f"expected a finite value for parameter {pname!r}, "
+                                           f"found {pval!r}")
+        if pname in params:
+            raise GstFormatError(path, ln, f"expected unique parameter names, found {pname!r} twice")
+        params[pname] = v
+    key("framerate")
+    ln, s = take("the frame rate (frames per second)")
+    framerate = _number(s, path, ln, "the frame rate (a number > 0)")
+    if not (np.isfinite(framerate) and framerate > 0):
+        raise GstFormatError(path, ln, f"expected a frame rate > 0, found {s!r}")
+    key("duration")
+    ln, s = take("the duration in ms")
+    duration = _number(s, path, ln, "the duration in ms (a number > 0)")
+    if not (np.isfinite(duration) and duration > 0):
+        raise GstFormatError(path, ln, f"expected a duration > 0 ms, found {s!r}")
+
+    # Key frames.
+    frames: list[np.ndarray] = []
+    frame_lines: list[int] = []
+    quat_lines: list[list[int]] = []
+    joint_set: tuple[str, ...] | None = None
+    written: dict[str, str] = {}  # canonical -> the name the file uses
+    skeleton = default_skeleton(2)
+    current: dict[str, tuple[int, tuple[float, float, float, float]]] | None = None
+    current_line = 0
+
+    def close_frame() -> None:
+        nonlocal joint_set
+        if current is None:
+            return
+        if not current:
+            raise GstFormatError(path, current_line, f"expected joint lines after '*' (frame "
+                                                     f"{len(frames) + 1}), found none")
+        if joint_set is None:
+            joint_set = tuple(current)
+        elif set(current) != set(joint_set):
+            missing = [written[j] for j in joint_set if j not in current]
+            extra = [written[j] for j in current if j not in joint_set]
+            parts = []
+            if missing:
+                parts.append(f"missing {', '.join(missing)}")
+            if extra:
+                parts.append(f"extra {', '.join(extra)}")
+            raise GstFormatError(path, current_line,
+                                 f"expected frame {len(frames) + 1} to list the joints of frame 1 "
+                                 f"({', '.join(written[j] for j in joint_set)}), found "
+                                 f"{'; '.join(parts)}")
+        frames.append(np.array([current[j][1] for j in joint_set], dtype=np.float64))
+        frame_lines.append(current_line)
+        quat_lines.append([current[j][0] for j in joint_set])
+
+    if pos >= len(content):
+        raise GstFormatError(path, end_line, "expected key frames starting with '*', found end "
+                                             "of file")
+    for ln, s in content[pos:]:
+        if s == "*":
+            close_frame()
+            current = {}
+            current_line = ln
+            continue
+        toks = _SPLIT.split(s)
+        if current is None:
+            raise GstFormatError(path, ln, f"expected '*' to start the first key frame, found {s!r}")
+        jname = toks[0]
+        try:
+            canon = canonical_joint_name(jname, skeleton)
+        except UnknownJointError as e:
+            raise GstFormatError(path, ln, str(e)) from None
+        if len(toks) != 5:
+            raise GstFormatError(path, ln, f"expected 4 numbers after joint {jname!r}, found "
+                                           f"{len(toks) - 1}")
+        prev = written.setdefault(canon, jname)
+        if prev != jname:
+            raise GstFormatError(path, ln, f"expected one name per joint, found both {prev!r} and "
+                                           f"{jname!r} (two names of one H-Anim joint)")
+        if canon in current:
+            raise GstFormatError(path, ln, f"expected each joint once per frame, found {jname!r} "
+                                           f"twice in frame {len(frames) + 1} (first at line "
+                                           f"{current[canon][0]})")
+        vals = tuple(_number(t, path, ln, f"a number in the quaternion of {jname!r}")
+                     for t in toks[1:])
+        current[canon] = (ln, vals)  # type: ignore[assignment]
+    close_frame()
+    assert joint_set is not None
+
+    rot = np.stack(frames)
+    if order == "xyzw":
+        rot = rot[..., [3, 0, 1, 2]]
+    norms = np.linalg.norm(rot, axis=-1)
+    bad = ~np.isfinite(norms) | (np.abs(norms - 1.0) > NORM_TOLERANCE)
+    if np.any(bad):
+        f, j = (int(v) for v in np.argwhere(bad)[0])
+        ln = quat_lines[f][j]
+        found = "NaN or infinity" if not np.isfinite(norms[f, j]) else f"norm {norms[f, j]:.4g}"
+        raise GstFormatError(path, ln, f"expected a unit quaternion (norm 1 +- {NORM_TOLERANCE}) "
+                                       f"for joint {written[joint_set[j]]!r} in frame {f + 1}, "
+                                       f"found {found}")
+    off = np.abs(norms - 1.0) > 1e-12
+    normalized = int(np.count_nonzero(off))
+    rot = rot / norms[..., None]
+
+    lo, hi = expected_frame_range(duration, framerate)
+    if not lo <= rot.shape[0] <= hi:
+        raise GstFormatError(path, None, f"duration {duration:g} ms at {framerate:g} fps means "
+                                         f"{lo}-{hi} frames, found {rot.shape[0]}")
+    warnings = []
+    looks_xyzw = _looks_like_other_order(rot)
+    if looks_xyzw:
+        other = "x, y, z, w" if order == "wxyz" else "w, x, y, z"
+        warnings.append(f"the quaternions look like {other} order (first component near 0, "
+                        f"last near +-1 in most frames); read with the other order if so")
+    try:
+        g = Gesture(name=gname, parameters=params, framerate=framerate, duration_ms=duration,
+                    joints=joint_set, rotations=rot)
+    except InvalidGestureError as e:  # pragma: no cover - the checks above come first
+        raise GstFormatError(path, None, str(e)) from None
+    return GstFile(g, path, normalized, np.array(frame_lines, dtype=int), tuple(warnings))
+
+
+def _looks_like_other_order(rot: np.ndarray) -> bool:
+    """True when most quaternions have |first| < 0.3 and |last| > 0.9.
+
+    That is what a near-rest pose written in the other order looks like: the
+    scalar part (near 1 for small rotations) sits in the wrong column.
+    """
+    first = np.abs(rot[..., 0])
+    last = np.abs(rot[..., 3])
+    return bool(np.mean((first < 0.3) & (last > 0.9)) > 0.5)
+
+
+def read_gst(path: str | os.PathLike[str], *, order: QuaternionOrder = "wxyz") -> GstFile:
+    """Read a `.gst` file from disk.
+
+    Raises:
+        GstFormatError: the file cannot be read or does not follow the format.
+    """
+    p = os.fspath(path)
+    try:
+        data = Path(p).read_bytes()
+    except IsADirectoryError:
+        raise GstFormatError(p, None, "expected a file, found a directory") from None
+    except FileNotFoundError:
+        raise GstFormatError(p, None, "no such file") from None
+    except OSError as e:
+        raise GstFormatError(p, None, f"cannot read: {e.strerror or e}") from None
+    return parse_gst(data, p, order=order)
+
+
+def _num(v: float) -> str:
+    """Shortest text that reads back as exactly ``v`` (integers without '.0')."""
+    if float(v).is_integer() and abs(v) < 1e15:
+        return str(int(v))
+    return repr(float(v))
+
+
+def format_gst(gesture: Gesture, *, comments: Sequence[str] = ()) -> str:
+    """The text of a `.gst` file for ``gesture``, in the original format.
+
+    Quaternions are written w, x, y, z with :data:`QUATERNION_DECIMALS`
+    decimals; header numbers are written exactly. Joint names are written as
+    the take holds them (H-Anim 1.1 names where they exist).
+
+    Args:
+        gesture: the take.
+        comments: extra comment lines (without '#') written after the first.
+    """
+    out = [f"# gesture {gesture.name}"]
+    out += [f"# {c}".rstrip() for c in comments]
+    out += ["name", gesture.name, "nparameters", str(len(gesture.parameters))]
+    out += [f"{k} {_num(v)}" for k, v in gesture.parameters.items()]
+    out += ["framerate", _num(gesture.framerate), "duration", _num(gesture.duration_ms), ""]
+    width = max(len(j) for j in gesture.joints) + 2
+    d = QUATERNION_DECIMALS
+    rows = [f"{j:<{width}}" + "{:.%df} {:.%df} {:.%df} {:.%df}" % (d, d, d, d)
+            for j in gesture.joints]
+    for frame in gesture.rotations:
+        out.append("*")
+        for fmt, q in zip(rows, frame, strict=True):
+            out.append(fmt.format(*q).replace("-0.000000", "0.000000"))
+    return "\n".join(out) + "\n"
+
+
+def write_gst(gesture: Gesture, path: str | os.PathLike[str], *,
+              comments: Sequence[str] = ()) -> None:
+    """Write ``gesture`` to ``path`` atomically (a temporary file renamed into place)."""
+    p = Path(path)
+    tmp = p.with_name(f".{p.name}.tmp{os.getpid()}")
+    try:
+        tmp.write_text(format_gst(gesture, comments=comments), encoding="utf-8", newline="\n")
+        os.replace(tmp, p)
+    finally:
+        if tmp.exists():
+            tmp.unlink()

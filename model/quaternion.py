@@ -1,0 +1,218 @@
+"""Unit quaternions as numpy arrays, scalar first: (w, x, y, z).
+
+Every function here accepts arrays of shape (..., 4) and broadcasts over the
+leading axes. The order is MuJoCo's and the `.gst` file's: w first. A
+quaternion ``q`` rotates a vector ``v`` as ``q * (0, v) * conj(q)``; composing
+``multiply(a, b)`` applies ``b`` first, then ``a`` (so a child's rotation in
+its parent's frame is ``parent_from_child``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+
+
+def as_quaternions(q: npt.ArrayLike) -> np.ndarray:
+    """Coerce to a float64 array of shape (..., 4).
+
+    Raises:
+        ValueError: the last axis is not of length 4.
+    """
+    arr = np.asarray(q, dtype=np.float64)
+    if arr.ndim == 0 or arr.shape[-1] != 4:
+        raise ValueError(f"Expected quaternions with shape (..., 4), got shape {arr.shape}")
+    return arr
+
+
+def normalize(q: npt.ArrayLike) -> np.ndarray:
+    """Scale quaternions (..., 4) to unit norm."""
+    arr = as_quaternions(q)
+    return arr / np.linalg.norm(arr, axis=-1, keepdims=True)
+
+
+def conjugate(q: npt.ArrayLike) -> np.ndarray:
+    """Conjugate (the inverse, for unit quaternions), shape (..., 4)."""
+    arr = as_quaternions(q).copy()
+    arr[..., 1:] *= -1.0
+    return arr
+
+
+def multiply(a: npt.ArrayLike, b: npt.ArrayLike) -> np.ndarray:
+    """Hamilton product a * b, shapes (..., 4) broadcast; applies b, then a."""
+    a = as_quaternions(a)
+    b = as_quaternions(b)
+    aw, ax, ay, az = np.moveaxis(a, -1, 0)
+    bw, bx, by, bz = np.moveaxis(b, -1, 0)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
+
+
+def rotate(q: npt.ArrayLike, v: npt.ArrayLike) -> np.ndarray:
+    """Rotate vectors v (..., 3) by unit quaternions q (..., 4)."""
+    q = as_quaternions(q)
+    v = np.asarray(v, dtype=np.float64)
+    w = q[..., :1]
+    u = q[..., 1:]
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)
+
+
+def from_axis_angle(axis: npt.ArrayLike, angle: npt.ArrayLike) -> np.ndarray:
+    """Quaternions (..., 4) from unit axes (..., 3) and angles [rad] (...)."""
+    axis = np.asarray(axis, dtype=np.float64)
+    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    half = 0.5 * np.asarray(angle, dtype=np.float64)[..., None]
+    return np.concatenate([np.cos(half), np.sin(half) * axis], axis=-1)
+
+
+def from_rotation_vector(rotvec: npt.ArrayLike) -> np.ndarray:
+    """Exponential map: rotation vectors (..., 3) [rad] to quaternions (..., 4)."""
+    rv = np.asarray(rotvec, dtype=np.float64)
+    angle = np.linalg.norm(rv, axis=-1, keepdims=True)
+    half = 0.5 * angle
+    # sin(half)/angle, with its limit 1/2 at 0.
+    scale = np.where(angle > 1e-12, np.sin(half) / np.where(angle > 1e-12, angle, 1.0), 0.5)
+    return np.concatenate([np.cos(half), scale * rv], axis=-1)
+
+
+def rotation_vector(q: npt.ArrayLike) -> np.ndarray:
+    """Logarithm map: quaternions (..., 4) to rotation vectors (..., 3) [rad].
+
+    The shorter of q and -q is used, so the angle is in [0, pi].
+    """
+    q = as_quaternions(q)
+    q = np.where(q[..., :1] < 0.0, -q, q)
+    w = np.clip(q[..., 0], -1.0, 1.0)
+    s = np.linalg.norm(q[..., 1:], axis=-1)
+    angle = 2.0 * np.arctan2(s, w)
+    scale = np.where(s > 1e-12, angle / np.where(s > 1e-12, s, 1.0), 2.0)
+    return q[..., 1:] * scale[..., None]
+
+
+def angle(q: npt.ArrayLike) -> np.ndarray:
+    """Rotation angle [rad] in [0, pi] of quaternions (..., 4)."""
+    q = as_quaternions(q)
+    return 2.0 * np.arctan2(np.linalg.norm(q[..., 1:], axis=-1), np.abs(q[..., 0]))
+
+
+def angle_between(a: npt.ArrayLike, b: npt.ArrayLike) -> np.ndarray:
+    """Angle [rad] of the rotation taking a to b, in [0, pi]; q and -q are equal."""
+    dot = np.abs(np.sum(as_quaternions(a) * as_quaternions(b), axis=-1))
+    return 2.0 * np.arccos(np.clip(dot, 0.0, 1.0))
+
+
+def matrix(q: npt.ArrayLike) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) of unit quaternions (..., 4)."""
+    q = as_quaternions(q)
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=-2,
+    )
+
+
+def from_matrix(m: npt.ArrayLike) -> np.ndarray:
+    """Unit quaternions (..., 4), w >= 0, from rotation matrices (..., 3, 3)."""
+    m = np.asarray(m, dtype=np.float64)
+    from scipy.spatial.transform import Rotation
+
+    flat = m.reshape(-1, 3, 3)
+    xyzw = Rotation.from_matrix(flat).as_quat()
+    q = np.concatenate([xyzw[:, 3:], xyzw[:, :3]], axis=-1)
+    q = np.where(q[:, :1] < 0.0, -q, q)
+    return q.reshape(m.shape[:-2] + (4,))
+
+
+def align_hemisphere(q: npt.ArrayLike, axis: int = 0) -> np.ndarray:
+    """Flip signs along ``axis`` so that consecutive quaternions have dot >= 0.
+
+    Args:
+        q: quaternions, shape (..., 4), with a time (or sample) axis ``axis``.
+        axis: the axis along which continuity is enforced.
+
+    Returns:
+        The same rotations, with -q chosen where that keeps the sequence
+        continuous (the first sample keeps its sign).
+    """
+    q = np.moveaxis(as_quaternions(q), axis, 0).copy()
+    if q.shape[0] > 1:
+        dots = np.sum(q[1:] * q[:-1], axis=-1)
+        flips = np.cumprod(np.where(dots < 0.0, -1.0, 1.0), axis=0)
+        q[1:] *= flips[..., None]
+    return np.moveaxis(q, 0, axis)
+
+
+def slerp(a: npt.ArrayLike, b: npt.ArrayLike, t: npt.ArrayLike) -> np.ndarray:
+    """Spherical linear interpolation from a (t=0) to b (t=1) along the shorter arc.
+
+    Args:
+        a, b: unit quaternions, shape (..., 4).
+        t: interpolation fractions, shape (...) broadcast against a and b.
+    """
+    a = as_quaternions(a)
+    b = as_quaternions(b)
+    t = np.asarray(t, dtype=np.float64)[..., None]
+    dot = np.sum(a * b, axis=-1, keepdims=True)
+    b = np.where(dot < 0.0, -b, b)
+    dot = np.abs(dot)
+    theta = np.arccos(np.clip(dot, -1.0, 1.0))
+    sin_theta = np.sin(theta)
+    small = sin_theta < 1e-9
+    safe = np.where(small, 1.0, sin_theta)
+    wa = np.where(small, 1.0 - t, np.sin((1.0 - t) * theta) / safe)
+    wb = np.where(small, t, np.sin(t * theta) / safe)
+    return normalize(wa * a + wb * b)
+
+
+def swing_twist(q: npt.ArrayLike, axis: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Split rotations into a swing (perpendicular to ``axis``) and a twist about it.
+
+    ``q = swing * twist``: the twist is applied first, about ``axis`` in the
+    rotated frame; the swing then moves ``axis`` to where ``q`` sends it.
+
+    Args:
+        q: unit quaternions, shape (..., 4).
+        axis: the twist axis (3,) or (..., 3) in the joint's local frame.
+
+    Returns:
+        (swing quaternions (..., 4), signed twist angles [rad] in (-pi, pi]).
+    """
+    q = as_quaternions(q)
+    axis = np.asarray(axis, dtype=np.float64)
+    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    proj = np.sum(q[..., 1:] * axis, axis=-1)
+    twist_angle = 2.0 * np.arctan2(proj, q[..., 0])
+    twist_angle = (twist_angle + np.pi) % (2.0 * np.pi) - np.pi
+    twist = from_axis_angle(np.broadcast_to(axis, q.shape[:-1] + (3,)), twist_angle)
+    swing = multiply(q, conjugate(twist))
+    return swing, twist_angle
+
+
+def angular_velocity(q: npt.ArrayLike, dt: float) -> np.ndarray:
+    """Body-frame angular velocity [rad/s] between consecutive samples.
+
+    Args:
+        q: unit quaternions, shape (T, ..., 4); signs may flip between samples.
+        dt: sample interval [s].
+
+    Returns:
+        Shape (T - 1, ..., 3): the rotation vector of conj(q[i]) * q[i+1] over dt,
+        expressed in the frame of q[i] (the joint's moving frame).
+    """
+    q = as_quaternions(q)
+    rel = multiply(conjugate(q[:-1]), q[1:])
+    return rotation_vector(rel) / dt

@@ -26,6 +26,9 @@ QuaternionOrder = Literal["wxyz", "xyzw"]
 
 #: Norms within 1 +- this are normalised on reading; others are errors.
 NORM_TOLERANCE = 0.01
+#: Quaternions whose norm is off 1 by more than this are counted as normalised
+#: (smaller deviations are the rounding of the printed digits).
+NORMALIZED_REPORT_THRESHOLD = 1e-4
 #: Decimal places of quaternion components written by :func:`format_gst`.
 QUATERNION_DECIMALS = 6
 
@@ -42,7 +45,8 @@ class GstFile:
     Attributes:
         gesture: the take.
         path: the file it came from (as given).
-        normalized: how many quaternions had a norm off 1 (within tolerance) and were normalised.
+        normalized: how many quaternions had a norm off 1 by more than
+            :data:`NORMALIZED_REPORT_THRESHOLD` (within tolerance); all are normalised.
         frame_lines: shape (frames,), the 1-based line of each frame's ``*``.
         warnings: things worth telling a person (e.g. data that look like x, y, z, w order).
     """
@@ -243,8 +247,8 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
         raise GstFormatError(path, ln, f"expected a unit quaternion (norm 1 +- {NORM_TOLERANCE}) "
                                        f"for joint {written[joint_set[j]]!r} in frame {f + 1}, "
                                        f"found {found}")
-    off = np.abs(norms - 1.0) > 1e-12
-    normalized = int(np.count_nonzero(off))
+    # Every file's rounding leaves norms a hair off 1; count what is off beyond that.
+    normalized = int(np.count_nonzero(np.abs(norms - 1.0) > NORMALIZED_REPORT_THRESHOLD))
     rot = rot / norms[..., None]
 
     lo, hi = expected_frame_range(duration, framerate)

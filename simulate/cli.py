@@ -1,0 +1,145 @@
+"""The command line: ``validate PATH...`` and ``gesturelab SUBCOMMAND``.
+
+Exit codes, for every command: 0 all good, 1 a take is implausible, 2 input
+could not be read or a usage error. Errors are one line on stderr, never a
+traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from model.exceptions import GestureLabError
+
+from .report import EXIT_BAD_INPUT, EXIT_OK
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that exits with code 2 and one line on usage errors (its default too)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, found {text!r}") from None
+    if not v > 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, found {text!r}")
+    return v
+
+
+def _add_validate_arguments(p: argparse.ArgumentParser) -> None:
+    from .commands_validate import add_validate_arguments
+
+    add_validate_arguments(p)
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The ``gesturelab`` parser with all its subcommands."""
+    parser = _Parser(prog="gesturelab", description="Physics validation for avatar gesture "
+                     "libraries (H-Anim joint quaternions on a MuJoCo humanoid).")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    v = sub.add_parser("validate", help="check takes for human plausibility")
+    _add_validate_arguments(v)
+
+    i = sub.add_parser("info", help="describe takes: name, parameters, frames, joints")
+    i.add_argument("paths", nargs="+", metavar="PATH", help=".gst files or directories")
+    i.add_argument("--xyzw", action="store_true",
+                   help="the files store quaternions as x, y, z, w (default w, x, y, z)")
+
+    m = sub.add_parser("model", help="export the MuJoCo humanoid as MJCF")
+    m.add_argument("--xml", required=True, metavar="FILE", help="where to write the MJCF ('-' "
+                   "for stdout)")
+    m.add_argument("--stature", type=_positive_float, default=None, help="standing height [m]")
+    m.add_argument("--mass", type=_positive_float, default=None, help="body mass [kg]")
+    m.add_argument("--sex", choices=("male", "female"), default=None,
+                   help="mass distribution table (de Leva)")
+    m.add_argument("--loa", type=int, choices=(1, 2), default=2,
+                   help="H-Anim level of articulation (default 2)")
+
+    for name, adder in _optional_subcommands():
+        adder(sub)
+    return parser
+
+
+def _optional_subcommands():
+    """Subcommands of other parts of gesturelab, added when those parts are installed."""
+    out = []
+    try:
+        from capture.commands import add_capture_parser
+    except ImportError:
+        pass
+    else:
+        out.append(("capture", add_capture_parser))
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``gesturelab``; returns the exit code."""
+    parser = get_argument_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        return _dispatch(args)
+    except GestureLabError as e:
+        print(f"gesturelab: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("gesturelab: interrupted", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        return EXIT_OK
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    if args.command == "validate":
+        from .commands_validate import run_validate
+
+        return run_validate(args)
+    if args.command == "info":
+        from .commands_validate import run_info
+
+        return run_info(args)
+    if args.command == "model":
+        return _run_model(args)
+    if args.command == "capture":
+        from capture.commands import run_capture
+
+        return run_capture(args)
+    raise AssertionError(args.command)  # pragma: no cover
+
+
+def _run_model(args: argparse.Namespace) -> int:
+    from .profiles import humanoid_from_options
+
+    humanoid = humanoid_from_options(stature=args.stature, mass=args.mass, sex=args.sex,
+                                     loa=args.loa, profile=getattr(args, "profile", None))
+    xml = humanoid.to_xml()
+    if args.xml == "-":
+        sys.stdout.write(xml)
+    else:
+        from .io import write_text_atomic
+
+        write_text_atomic(args.xml, xml)
+        print(f"wrote {args.xml}: {len(humanoid.joints)} joints, {humanoid.mass:g} kg, "
+              f"stature {humanoid.skeleton.stature:.3f} m")
+    return EXIT_OK
+
+
+def validate_main(argv: Sequence[str] | None = None) -> int:
+    """The ``validate`` command: ``validate PATH...`` is ``gesturelab validate PATH...``."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    return main(["validate", *args])
+
+
+def _entry(fn) -> None:  # pragma: no cover - console-script wrapper
+    sys.exit(fn())

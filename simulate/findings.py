@@ -1,0 +1,65 @@
+"""Findings: what a check says about a take, located and measured."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Literal
+
+#: The names of the checks; every finding carries one.
+CHECKS = ("joint_limit", "self_collision", "ground", "angular_velocity", "spike", "torque",
+          "tracking", "limb_length", "consistency", "blend", "file")
+
+Severity = Literal["error", "warning"]
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One thing a check found.
+
+    Attributes:
+        check: which check (one of :data:`CHECKS`).
+        severity: ``"error"`` fails the take; ``"warning"`` does not.
+        where: the joint, or the segment pair as ``"a/b"``, or the take for library findings.
+        first_frame: first frame (0-based) of the range where it holds.
+        last_frame: last frame (0-based, inclusive).
+        value: the worst value over the range, in ``unit``.
+        limit: the limit it was held against, in ``unit``.
+        unit: unit of ``value`` and ``limit`` (``deg``, ``deg/s``, ``cm``, ``N m``, ...).
+        message: one line a person understands.
+        worst_frame: the frame of the worst value.
+    """
+
+    check: str
+    severity: Severity
+    where: str
+    first_frame: int
+    last_frame: int
+    value: float
+    limit: float
+    unit: str
+    message: str
+    worst_frame: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.check not in CHECKS:
+            raise ValueError(f"unknown check {self.check!r}; checks: {', '.join(CHECKS)}")
+        if self.severity not in ("error", "warning"):
+            raise ValueError(f"severity must be 'error' or 'warning', got {self.severity!r}")
+        if self.last_frame < self.first_frame:
+            raise ValueError(f"frame range {self.first_frame}-{self.last_frame} is reversed")
+
+    @property
+    def frames(self) -> str:
+        """The frame range as people write it: ``31-70`` or ``31``."""
+        if self.first_frame == self.last_frame:
+            return str(self.first_frame)
+        return f"{self.first_frame}-{self.last_frame}"
+
+    def to_dict(self) -> dict:
+        """A JSON-ready dict of every field."""
+        return asdict(self)
+
+    def sort_key(self) -> tuple:
+        """Worst first: errors before warnings, then by how far past the limit."""
+        excess = abs(self.value) / abs(self.limit) if self.limit else float("inf")
+        return (self.severity != "error", -excess, self.first_frame)

@@ -1,0 +1,111 @@
+"""The verdict on a take and on a run: what `validate` prints and returns."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+from .findings import Finding
+
+Verdict = Literal["pass", "fail", "unreadable"]
+
+#: Exit codes of every command.
+EXIT_OK, EXIT_IMPLAUSIBLE, EXIT_BAD_INPUT = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class TakeReport:
+    """Everything `validate` says about one file.
+
+    Attributes:
+        path: the file as given.
+        name: the gesture's name ('' when the file could not be read).
+        parameters: the take's parameter values.
+        frames: number of frames.
+        framerate: frames per second [Hz].
+        duration_ms: length [ms].
+        joints: the joints the take lists.
+        findings: what the checks found, worst first.
+        notes: things the reader noticed that are not findings (normalised quaternions, ...).
+        error: why the file could not be read, or None.
+        frame_lines: the 1-based line of each frame's ``*`` (for annotations).
+    """
+
+    path: str
+    name: str = ""
+    parameters: tuple[tuple[str, float], ...] = ()
+    frames: int = 0
+    framerate: float = 0.0
+    duration_ms: float = 0.0
+    joints: tuple[str, ...] = ()
+    findings: tuple[Finding, ...] = ()
+    notes: tuple[str, ...] = ()
+    error: str | None = None
+    frame_lines: tuple[int, ...] = field(default=(), repr=False)
+
+    @property
+    def verdict(self) -> Verdict:
+        """``unreadable``, ``fail`` (an error finding) or ``pass`` (warnings allowed)."""
+        if self.error is not None:
+            return "unreadable"
+        if any(f.severity == "error" for f in self.findings):
+            return "fail"
+        return "pass"
+
+    def line_of_frame(self, frame: int) -> int | None:
+        """The file line where ``frame`` (0-based) starts, when known."""
+        if 0 <= frame < len(self.frame_lines):
+            return self.frame_lines[frame]
+        return None
+
+    def to_dict(self) -> dict:
+        """A JSON-ready dict."""
+        return {
+            "path": self.path, "name": self.name, "parameters": dict(self.parameters),
+            "frames": self.frames, "framerate": self.framerate, "duration_ms": self.duration_ms,
+            "joints": list(self.joints), "verdict": self.verdict, "error": self.error,
+            "notes": list(self.notes), "findings": [f.to_dict() for f in self.findings],
+        }
+
+
+def exit_code(reports: Sequence[TakeReport]) -> int:
+    """2 when any file could not be read, else 1 when any take fails, else 0."""
+    if any(r.verdict == "unreadable" for r in reports):
+        return EXIT_BAD_INPUT
+    if any(r.verdict == "fail" for r in reports):
+        return EXIT_IMPLAUSIBLE
+    return EXIT_OK
+
+
+def format_take(r: TakeReport) -> str:
+    """The text report of one take: a summary line, then its findings, worst first."""
+    if r.error is not None:
+        return f"ERROR {r.path}: {r.error}"
+    params = " ".join(f"{k}={v:g}" for k, v in r.parameters) or "-"
+    n_err = sum(f.severity == "error" for f in r.findings)
+    n_warn = len(r.findings) - n_err
+    tag = {"pass": "PASS", "fail": "FAIL"}[r.verdict]
+    counts = []
+    if n_err:
+        counts.append(f"{n_err} error{'s' if n_err != 1 else ''}")
+    if n_warn:
+        counts.append(f"{n_warn} warning{'s' if n_warn != 1 else ''}")
+    lines = [f"{tag:<5}{r.path}  {r.name} [{params}] {r.frames} frames, "
+             f"{r.duration_ms / 1000:.2f} s at {r.framerate:g} fps, joints "
+             f"{', '.join(r.joints)}" + (f"  ({'; '.join(counts)})" if counts else "")]
+    for f in r.findings:
+        lines.append(f"    {f.severity:<8}{f.check:<17}{f.message}")
+    for n in r.notes:
+        lines.append(f"    note    {n}")
+    return "\n".join(lines)
+
+
+def format_summary(reports: Sequence[TakeReport]) -> str:
+    """One line: how many takes passed, failed and could not be read."""
+    n = len(reports)
+    passed = sum(r.verdict == "pass" for r in reports)
+    failed = sum(r.verdict == "fail" for r in reports)
+    bad = sum(r.verdict == "unreadable" for r in reports)
+    return (f"{n} take{'s' if n != 1 else ''}: {passed} passed, {failed} failed, "
+            f"{bad} unreadable")

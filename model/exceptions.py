@@ -35,7 +35,11 @@ class UnknownJointError(GestureLabError, KeyError):
 
     def __init__(self, name: str, valid: Iterable[str]) -> None:
         self.name = name
-        self.suggestions = tuple(difflib.get_close_matches(name, list(valid), n=3, cutoff=0.6))
+        scored = sorted(((difflib.SequenceMatcher(None, name, v).ratio(), v) for v in set(valid)),
+                        reverse=True)
+        best = scored[0][0] if scored else 0.0
+        # The closest names only: those nearly as close as the best one.
+        self.suggestions = tuple(v for r, v in scored[:3] if r >= 0.6 and r >= best - 0.08)
         super().__init__(name)
 
     def __str__(self) -> str:

@@ -1,0 +1,51 @@
+"""Shared fixtures: seeded generators, small takes, the default humanoid (built once)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from model import quaternion as quat
+
+ROOT = Path(__file__).resolve().parents[1]
+GESTURES = ROOT / "gestures"
+#: Real motion capture beside the clone (CI has it; a user's clone may not).
+MOCAP = ROOT.parent / "shared" / "mocap"
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20261212)
+
+
+def random_quaternions(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
+    """Uniformly random unit quaternions, shape (*shape, 4)."""
+    return quat.normalize(rng.normal(size=shape + (4,)))
+
+
+def assert_quaternions_close(a, b, atol: float = 1e-9) -> None:
+    """Equal as rotations: q and -q count as the same."""
+    a = np.asarray(a)
+    b = np.asarray(b)
+    d = np.minimum(np.abs(a - b).max(axis=-1), np.abs(a + b).max(axis=-1))
+    assert np.all(d <= atol), f"max quaternion difference {d.max():.3g} > {atol}"
+
+
+@pytest.fixture(scope="session")
+def humanoid():
+    from model.humanoid import build_humanoid
+
+    return build_humanoid()
+
+
+@pytest.fixture(scope="session")
+def humanoid_loa1():
+    from model.humanoid import build_humanoid
+    from model.skeleton import default_skeleton
+
+    return build_humanoid(default_skeleton(1))

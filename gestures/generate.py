@@ -10,7 +10,7 @@ unnaturally perfect.
 
 Run from the repository root to rewrite the files:
 
-    python gestures/generate.py
+    python gestures/generate.py [OUT_DIR]
 
 The gestures:
 - ``b_25`` (the seed's example), *sweep*: the right arm starts at the side,
@@ -176,19 +176,20 @@ def write(name: str, params: dict, joints, rotations, path: Path, seed: int) -> 
     g = make_gesture(name, params, FRAMERATE, joints, jitter(rotations, seed))
     path.parent.mkdir(parents=True, exist_ok=True)
     write_gst(g, path, comments=["synthetic take made by gestures/generate.py (not a recording)"])
-    print(f"{path.relative_to(ROOT.parent)}: {g.n_frames} frames, {g.duration_ms / 1000:.2f} s")
+    print(f"{path}: {g.n_frames} frames, {g.duration_ms / 1000:.2f} s")
 
 
-def main() -> None:
+def main(out: Path = ROOT) -> None:
+    """Write every sample take under ``out`` (default: this folder)."""
     for i, (sp, sz, label) in enumerate(((0, 0, "slow_small"), (0, 1, "slow_big"),
                                          (1, 0, "fast_small"), (1, 1, "fast_big"))):
         joints, r = sweep(sp, sz, seed=25 + i)
-        write("b_25", {"speed": sp, "size": sz}, joints, r, ROOT / "b_25" / f"sweep_{label}.gst",
+        write("b_25", {"speed": sp, "size": sz}, joints, r, out / "b_25" / f"sweep_{label}.gst",
               seed=25 + i)
     for name, fn, seed in (("wave", wave, 1), ("point", point, 2), ("beat", beat, 3)):
         joints, r = fn(seed)
-        write(name, {}, joints, r, ROOT / name / f"{name}.gst", seed)
+        write(name, {}, joints, r, out / name / f"{name}.gst", seed)
 
 
 if __name__ == "__main__":
-    main()
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT)

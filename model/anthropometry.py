@@ -82,15 +82,6 @@ _SPLITS: dict[str, dict[str, float]] = {
 _HAND_PALM_SHARE = 0.55
 
 
-def _leva_segment_of(segment: str) -> str | None:
-    for leva, parts in _SPLITS.items():
-        for p in parts:
-            for s in ("l", "r"):
-                if p.format(s=s) == segment:
-                    return leva
-    return None
-
-
 def segment_mass_fractions(sex: Sex = "male", skeleton: Skeleton | None = None
                            ) -> dict[str, float]:
     """Mass of every segment of ``skeleton`` as a fraction of body mass (sums to 1).
@@ -122,6 +113,9 @@ def segment_mass_fractions(sex: Sex = "male", skeleton: Skeleton | None = None
             total = sum(lengths)
             for j, length in zip(chain, lengths, strict=True):
                 frac[j.segment] = digit_share * length / total
+    # The published female table sums to 0.9999: rescale so the body weighs what it should.
+    norm = sum(frac.values())
+    frac = {k: v / norm for k, v in frac.items()}
     missing = set(full.segments) - set(frac)
     if missing:  # pragma: no cover - guards the table against edits
         raise AssertionError(f"segments without mass: {sorted(missing)}")

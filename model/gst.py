@@ -34,6 +34,11 @@ QUATERNION_DECIMALS = 6
 
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity)",
                      re.IGNORECASE)
+_NUMBERS = re.compile(r"(?:%s)(?: (?:%s))*" % (_NUMBER.pattern, _NUMBER.pattern), re.IGNORECASE)
+# Whitespace other than the format's separators (and line ends): never a separator.
+_OTHER_SPACE = re.compile(r"[^\S \t\r\n]")
+# Deleting these leaves nothing of a plain decimal number.
+_DECIMAL_CHARS = str.maketrans("", "", "0123456789+-.eE")
 _SPLIT = re.compile(r"[ \t]+")
 _HEADER_KEYS = ("name", "nparameters", "framerate", "duration")
 
@@ -166,83 +171,100 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     if not (np.isfinite(duration) and duration > 0):
         raise GstFormatError(path, ln, f"expected a duration > 0 ms, found {s!r}")
 
-    # Key frames.
-    frames: list[np.ndarray] = []
-    frame_lines: list[int] = []
-    quat_lines: list[list[int]] = []
-    joint_set: tuple[str, ...] | None = None
-    written: dict[str, str] = {}  # canonical -> the name the file uses
+    # Key frames. The loop only splits and indexes; numbers are converted in one go.
     skeleton = default_skeleton(2)
-    current: dict[str, tuple[int, tuple[float, float, float, float]]] | None = None
-    current_line = 0
+    canon_of: dict[str, str] = {}  # name as written -> primary name
+    written: dict[str, str] = {}  # primary name -> the name the file uses
+    col_of: dict[str, int] = {}  # primary name -> column (order of frame 1)
+    frame_lines: list[int] = []
+    tokens: list[str] = []  # 4 per joint line, in file order
+    slots: list[int] = []  # frame * J + column of each joint line
+    token_lines: list[int] = []  # line of each joint line
+    current: dict[str, int] = {}  # primary name -> line, for the open frame
+    n_joints = 0
 
     def close_frame() -> None:
-        nonlocal joint_set
-        if current is None:
-            return
+        nonlocal n_joints
+        nframe = len(frame_lines)
         if not current:
-            raise GstFormatError(path, current_line, f"expected joint lines after '*' (frame "
-                                                     f"{len(frames) + 1}), found none")
-        if joint_set is None:
-            joint_set = tuple(current)
-        elif set(current) != set(joint_set):
-            missing = [written[j] for j in joint_set if j not in current]
-            extra = [written[j] for j in current if j not in joint_set]
+            raise GstFormatError(path, frame_lines[-1], f"expected joint lines after '*' (frame "
+                                                        f"{nframe}), found none")
+        if nframe == 1:
+            n_joints = len(current)
+            return
+        if len(current) != n_joints or any(j not in col_of for j in current):
+            missing = [written[j] for j in col_of if j not in current]
+            extra = [written[j] for j in current if j not in col_of]
             parts = []
             if missing:
                 parts.append(f"missing {', '.join(missing)}")
             if extra:
                 parts.append(f"extra {', '.join(extra)}")
-            raise GstFormatError(path, current_line,
-                                 f"expected frame {len(frames) + 1} to list the joints of frame 1 "
-                                 f"({', '.join(written[j] for j in joint_set)}), found "
+            raise GstFormatError(path, frame_lines[-1],
+                                 f"expected frame {nframe} to list the joints of frame 1 "
+                                 f"({', '.join(written[j] for j in col_of)}), found "
                                  f"{'; '.join(parts)}")
-        frames.append(np.array([current[j][1] for j in joint_set], dtype=np.float64))
-        frame_lines.append(current_line)
-        quat_lines.append([current[j][0] for j in joint_set])
 
     if pos >= len(content):
         raise GstFormatError(path, end_line, "expected key frames starting with '*', found end "
                                              "of file")
+    fast = _regular_frames(content[pos:], skeleton)
+    if fast is not None:
+        joint_set, written, rot, line_grid, frame_lines = fast
+        nf, nj = rot.shape[:2]
+        content = []  # nothing left for the general loop
     for ln, s in content[pos:]:
         if s == "*":
-            close_frame()
+            if frame_lines:
+                close_frame()
+            frame_lines.append(ln)
             current = {}
-            current_line = ln
             continue
         toks = _SPLIT.split(s)
-        if current is None:
+        if not frame_lines:
             raise GstFormatError(path, ln, f"expected '*' to start the first key frame, found {s!r}")
         jname = toks[0]
-        try:
-            canon = canonical_joint_name(jname, skeleton)
-        except UnknownJointError as e:
-            raise GstFormatError(path, ln, str(e)) from None
+        canon = canon_of.get(jname)
+        if canon is None:
+            try:
+                canon = canonical_joint_name(jname, skeleton)
+            except UnknownJointError as e:
+                raise GstFormatError(path, ln, str(e)) from None
+            prev = written.setdefault(canon, jname)
+            if prev != jname:
+                raise GstFormatError(path, ln, f"expected one name per joint, found both {prev!r} "
+                                               f"and {jname!r} (two names of one H-Anim joint)")
+            canon_of[jname] = canon
         if len(toks) != 5:
             raise GstFormatError(path, ln, f"expected 4 numbers after joint {jname!r}, found "
                                            f"{len(toks) - 1}")
-        prev = written.setdefault(canon, jname)
-        if prev != jname:
-            raise GstFormatError(path, ln, f"expected one name per joint, found both {prev!r} and "
-                                           f"{jname!r} (two names of one H-Anim joint)")
         if canon in current:
             raise GstFormatError(path, ln, f"expected each joint once per frame, found {jname!r} "
-                                           f"twice in frame {len(frames) + 1} (first at line "
-                                           f"{current[canon][0]})")
-        vals = tuple(_number(t, path, ln, f"a number in the quaternion of {jname!r}")
-                     for t in toks[1:])
-        current[canon] = (ln, vals)  # type: ignore[assignment]
-    close_frame()
-    assert joint_set is not None
-
-    rot = np.stack(frames)
+                                           f"twice in frame {len(frame_lines)} (first at line "
+                                           f"{current[canon]})")
+        current[canon] = ln
+        if len(frame_lines) == 1:
+            col = col_of.setdefault(canon, len(col_of))
+        else:
+            col = col_of.get(canon, -1)
+            if col < 0:  # not in frame 1: reported with the frame's other differences
+                close_frame()
+        slots.append((len(frame_lines) - 1, col))  # type: ignore[arg-type]
+        token_lines.append(ln)
+        tokens.extend(toks[1:])
+    if fast is None:
+        close_frame()
+        joint_set = tuple(col_of)
+        rot, line_grid = _convert(tokens, slots, token_lines, len(frame_lines), written,
+                                  joint_set, path)
     if order == "xyzw":
         rot = rot[..., [3, 0, 1, 2]]
-    norms = np.linalg.norm(rot, axis=-1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        norms = np.linalg.norm(rot, axis=-1)
     bad = ~np.isfinite(norms) | (np.abs(norms - 1.0) > NORM_TOLERANCE)
     if np.any(bad):
         f, j = (int(v) for v in np.argwhere(bad)[0])
-        ln = quat_lines[f][j]
+        ln = int(line_grid[f, j])
         found = "NaN or infinity" if not np.isfinite(norms[f, j]) else f"norm {norms[f, j]:.4g}"
         raise GstFormatError(path, ln, f"expected a unit quaternion (norm 1 +- {NORM_TOLERANCE}) "
                                        f"for joint {written[joint_set[j]]!r} in frame {f + 1}, "
@@ -267,6 +289,76 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     except InvalidGestureError as e:  # pragma: no cover - the checks above come first
         raise GstFormatError(path, None, str(e)) from None
     return GstFile(g, path, normalized, np.array(frame_lines, dtype=int), tuple(warnings))
+
+
+def _convert(tokens: list[str], slots: list, token_lines: list[int], nf: int,
+             written: dict[str, str], joint_set: tuple[str, ...], path: str
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Turn the joint lines' number tokens into rotations (F, J, 4) and their lines (F, J)."""
+    nj = len(joint_set)
+    joined = " ".join(tokens)
+    if not _NUMBERS.fullmatch(joined):
+        for i, t in enumerate(tokens):
+            if not _NUMBER.fullmatch(t):
+                jn = written[joint_set[slots[i // 4][1]]]
+                raise GstFormatError(path, token_lines[i // 4], f"expected a number in the "
+                                                               f"quaternion of {jn!r}, found {t!r}")
+    values = np.array(joined.split(" "), dtype=np.float64).reshape(-1, 4)
+    rot = np.empty((nf, nj, 4))
+    idx = np.array(slots, dtype=np.intp)
+    rot[idx[:, 0], idx[:, 1]] = values
+    line_grid = np.zeros((nf, nj), dtype=int)
+    line_grid[idx[:, 0], idx[:, 1]] = token_lines
+    return rot, line_grid
+
+
+def _regular_frames(data: list[tuple[int, str]], skeleton):
+    """Fast path for the common file: every frame lists the joints in frame 1's order.
+
+    Returns None whenever the file is anything else (the general loop then
+    reads it and reports any error precisely).
+    """
+    lines = [s for _, s in data]
+    if len(lines) < 2 or lines[0] != "*":
+        return None
+    try:
+        nj = lines.index("*", 1) - 1
+    except ValueError:
+        nj = len(lines) - 1
+    if nj < 1 or len(lines) % (nj + 1):
+        return None
+    nf = len(lines) // (nj + 1)
+    if lines[:: nj + 1].count("*") != nf:
+        return None
+    body = [ln for i, ln in enumerate(lines) if i % (nj + 1)]
+    joined = " ".join(body)
+    if _OTHER_SPACE.search(joined):
+        return None
+    toks = joined.split()
+    if len(toks) != nf * nj * 5:
+        return None
+    grid = np.array(toks, dtype=object).reshape(nf, nj, 5)
+    names = list(grid[0, :, 0])
+    if len(set(names)) != nj or not np.all(grid[:, :, 0] == grid[0:1, :, 0]):
+        return None
+    try:
+        canon = [canonical_joint_name(n, skeleton) for n in names]
+    except UnknownJointError:
+        return None
+    if len(set(canon)) != nj:
+        return None
+    flat = grid[:, :, 1:].ravel()
+    if "".join(flat).translate(_DECIMAL_CHARS):
+        return None  # nan, inf or something that is not a number: the general path says which
+    try:
+        rot = np.array(flat, dtype=np.float64).reshape(nf, nj, 4)
+    except ValueError:
+        return None
+    line_nos = np.array([ln for ln, _ in data])
+    frame_lines = list(line_nos[:: nj + 1])
+    body_lines = np.array([ln for i, (ln, _) in enumerate(data) if i % (nj + 1)])
+    return (tuple(canon), dict(zip(canon, names, strict=True)), rot,
+            body_lines.reshape(nf, nj), frame_lines)
 
 
 def _looks_like_other_order(rot: np.ndarray) -> bool:

@@ -226,3 +226,21 @@ def test_mutated_valid_files_parse_or_raise_our_error(edits):
         parse_gst("\n".join(lines), "fuzz.gst")
     except GestureLabError:
         pass
+
+
+def test_fast_and_general_paths_read_the_same_take(rng):
+    g = make_gesture("b", {"speed": 1.0}, 50.0, ["r_shoulder", "r_elbow", "r_wrist"],
+                     random_quaternions(rng, (30, 3)))
+    regular = format_gst(g)
+    # Reverse the joint lines of every other frame: the general path must read it.
+    lines = regular.splitlines()
+    first = lines.index("*")
+    out = lines[:first]
+    for k, i in enumerate(range(first, len(lines), 4)):
+        joints = lines[i + 1:i + 4]
+        out += ["*"] + (joints[::-1] if k % 2 else joints)
+    shuffled = "\n".join(out) + "\n"
+    assert shuffled != regular
+    a, b = parse_gst(regular).gesture, parse_gst(shuffled).gesture
+    assert a.isclose(b, atol=0.0)
+    np.testing.assert_array_equal(parse_gst(regular).frame_lines, parse_gst(shuffled).frame_lines)

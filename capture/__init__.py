@@ -1,0 +1,1 @@
+"""gesturelab's capture layer: getting motion in."""

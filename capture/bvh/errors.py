@@ -1,0 +1,42 @@
+"""The error types of the BVH importer and exporter.
+
+Both derive from :class:`model.exceptions.GestureLabError`, so the command
+line turns them into one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+from model.exceptions import GestureLabError
+
+
+class BvhFormatError(GestureLabError, ValueError):
+    """A BVH file that does not follow the format.
+
+    The message reads ``file:line: expected ..., found ...`` (the line is
+    omitted for whole-file errors).
+
+    Attributes:
+        path: the file name used in the message.
+        line: 1-based line number, or None.
+        detail: the message without the location.
+    """
+
+    def __init__(self, path: str, line: int | None, message: str) -> None:
+        self.path = path
+        self.line = line
+        self.detail = message
+        where = f"{path}:{line}" if line is not None else path
+        super().__init__(f"{where}: {message}")
+
+
+class BvhSkeletonError(GestureLabError, ValueError):
+    """A well-formed BVH whose skeleton cannot be mapped onto the H-Anim body.
+
+    Examples: no two arm chains, left and right cannot be told apart, a
+    joint selection that names no joint of the clip.
+    """
+
+    def __init__(self, path: str, message: str) -> None:
+        self.path = path
+        self.detail = message
+        super().__init__(f"{path}: {message}")

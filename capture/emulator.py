@@ -55,11 +55,11 @@ class FlockEmulator:
         performance: what the sensors read; its layout fixes the unit count.
         baudrate: the DIP-switch baud rate (limits stream bandwidth).
         autoconfig_busy_s: after AUTO-CONFIG the flock ignores the line this
-            long (the manual asks hosts to wait >= 600 ms).
+            long (hosts are told to wait >= 600 ms, so 0.5 s by default).
     """
 
     def __init__(self, performance: Performance, *, baudrate: int = 115200,
-                 autoconfig_busy_s: float = 0.6) -> None:
+                 autoconfig_busy_s: float = 0.5) -> None:
         self.performance = performance
         self.n_units = len(performance.layout)
         self.baudrate = baudrate

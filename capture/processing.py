@@ -42,17 +42,24 @@ def smooth(rotations: npt.ArrayLike, sigma_frames: float) -> np.ndarray:
         return q.copy()
     half = max(1, int(np.ceil(3 * sigma_frames)))
     f = len(q)
-    acc = np.zeros(q.shape[:-1] + (3,))
-    wsum = np.zeros(q.shape[:-1] + (1,))
+    # Point-reflect the ends (q_-k = q_0 exp(-log(q_0^-1 q_k))) so that the
+    # kernel stays centred and a steady motion is not pulled in at the ends.
+    m = min(half, f - 1)
+    head = quat.multiply(q[:1], quat.conjugate(quat.multiply(quat.conjugate(q[:1]),
+                                                             q[m:0:-1])))
+    tail = quat.multiply(q[-1:], quat.conjugate(quat.multiply(quat.conjugate(q[-1:]),
+                                                              q[-2:-m - 2:-1])))
+    padded = quat.align_hemisphere(np.concatenate([head, q, tail]), axis=0)
     conj = quat.conjugate(q)
+    acc = np.zeros(q.shape[:-1] + (3,))
+    wsum = 0.0
     for k in range(-half, half + 1):
-        w = np.exp(-0.5 * (k / sigma_frames) ** 2)
-        lo, hi = max(0, -k), min(f, f - k)
-        if lo >= hi:
+        lo, hi = m + k, m + k + f
+        if lo < 0 or hi > len(padded):
             continue
-        delta = quat.rotation_vector(quat.multiply(conj[lo:hi], q[lo + k:hi + k]))
-        acc[lo:hi] += w * delta
-        wsum[lo:hi] += w
+        w = np.exp(-0.5 * (k / sigma_frames) ** 2)
+        acc += w * quat.rotation_vector(quat.multiply(conj, padded[lo:hi]))
+        wsum += w
     return quat.multiply(q, quat.from_rotation_vector(acc / wsum))
 
 

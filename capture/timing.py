@@ -47,15 +47,37 @@ def group_cycles(addresses: npt.ArrayLike) -> np.ndarray:
     return np.cumsum(new) - 1
 
 
+#: Cycles after a gap whose arrivals size it.
+_GAP_WINDOW = 12
+
+
 def _assign(arrivals: np.ndarray, period: float, tolerance: float) -> np.ndarray:
-    """Cycle indices for cycle arrivals (C,): count, and jump where a cycle is late."""
+    """Cycle indices for cycle arrivals (C,): count, and jump where a cycle is late.
+
+    Cycles read in one burst share an arrival time; only the burst's *last*
+    cycle can be judged by its arrival (the earlier ones waited for it), so a
+    burst that was delivered late is not mistaken for a gap.
+    """
     n = np.zeros(len(arrivals), dtype=np.int64)
+    if len(arrivals) == 0:
+        return n
+    starts = np.flatnonzero(np.r_[True, np.diff(arrivals) > 5e-4])
+    ends = np.r_[starts[1:], len(arrivals)]
     alpha = arrivals[0]
-    for c in range(1, len(arrivals)):
-        expect = n[c - 1] + 1
-        late = arrivals[c] - (alpha + period * expect)
-        n[c] = expect + (int(np.floor(late / period + 0.5)) if late > tolerance else 0)
-        alpha = min(alpha, arrivals[c] - period * n[c])
+    prev = -1
+    for s, e in zip(starts, ends, strict=True):
+        m = e - s
+        expect_last = prev + m
+        late = arrivals[e - 1] - (alpha + period * expect_last)
+        jump = 0
+        if late > tolerance and prev >= 0:
+            # The gap's size from the least-delayed of the next cycles (delays only add).
+            k = np.arange(min(_GAP_WINDOW, len(arrivals) - s))
+            lag = arrivals[s + k] - (alpha + period * (prev + 1 + k))
+            jump = max(0, int(np.floor(lag.min() / period + 0.5)))
+        n[s:e] = prev + 1 + jump + np.arange(m)
+        prev = int(n[e - 1])
+        alpha = min(alpha, arrivals[e - 1] - period * prev)
     return n
 
 
@@ -88,7 +110,13 @@ def reconstruct_times(arrivals: npt.ArrayLike, addresses: npt.ArrayLike, period_
     n = _assign(ca, period, tol)
     for _ in range(2):
         if len(ca) > 10 and n[-1] > 0:
-            slope = float(np.polyfit(n, ca, 1)[0])
+            # Fit the grid to the least-delayed half of the cycles, twice.
+            keep = np.ones(len(ca), dtype=bool)
+            for _ in range(3):
+                slope, icpt = np.polyfit(n[keep], ca[keep], 1)
+                r = ca - (slope * n + icpt)
+                keep = r <= np.median(r[keep])
+            slope = float(slope)
             if abs(slope / period_s - 1.0) < 0.02:
                 period = slope
         resid = ca - period * n

@@ -47,6 +47,8 @@ def group_cycles(addresses: npt.ArrayLike) -> np.ndarray:
     return np.cumsum(new) - 1
 
 
+#: Fit the cycle period to arrivals only over streams longer than this [s].
+_FIT_SPAN_S = 20.0
 #: Cycles after a gap whose arrivals size it.
 _GAP_WINDOW = 12
 
@@ -117,7 +119,11 @@ def reconstruct_times(arrivals: npt.ArrayLike, addresses: npt.ArrayLike, period_
                 r = ca - (slope * n + icpt)
                 keep = r <= np.median(r[keep])
             slope = float(slope)
-            if abs(slope / period_s - 1.0) < 0.02:
+            # The flock's own rate is exact to its crystal (~1e-4); a fit over a
+            # short span is not, so it is only used over long takes or when the
+            # stated rate is clearly off (the manual's "100" that is really 103).
+            off = abs(slope / period_s - 1.0)
+            if off < 0.05 and (ca[-1] - ca[0] > _FIT_SPAN_S or off > 0.005):
                 period = slope
         resid = ca - period * n
         resid -= resid.min()

@@ -1,0 +1,255 @@
+"""BVH clip -> gesture take: the conversion API.
+
+``bvh_to_gesture`` reads a clip, maps its skeleton onto H-Anim joints
+(:mod:`mapping`), converts its rest pose (:mod:`rest_pose`), normalises the
+facing, computes each joint's rotation relative to its parent segment in
+H-Anim axes and resamples to the take's frame rate (50 Hz by default).
+
+**Facing.** The clip's world is turned about the vertical so that the
+performer faces +Z in the first real frame; later turns stay in
+``HumanoidRoot``'s rotation.
+
+**First real frame.** Captures often begin with an added T-pose (CMU) and a
+few frames blending from it into the motion. By default such a lead-in is
+detected from the motion itself, with no per-family table: within the first
+0.5 s, a frame-to-frame jump of more than 80 degrees (joint rotation changes
+summed over the skeleton) that is also more than 4 times the clip's median
+change marks the T-pose; the frames after it that still change faster than
+1.2 times the median while slowing down are the blend, and the motion starts
+after them. Without such a jump the motion starts at frame 0.
+
+**Legs.** The avatar's root is fixed in space: it stands and cannot walk,
+jump or fall. ``joints="all"`` imports the legs as rotations relative to the
+pelvis and the pelvis orientation as ``HumanoidRoot`` (the root translation
+is dropped), which shows the leg movement in place but cannot show stepping,
+supporting the body or leaving the floor; a walk or kick then moves the feet
+through the floor or the air. The default, ``"arms"``, and ``"upper"`` keep
+the legs out of the take (they stay in the default standing pose): the
+avatar's arm checks depend only on the arms relative to the thorax, and leg
+poses a fixed-root avatar cannot show must not make a take of real motion
+look implausible.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from model import quaternion as quat
+from model.gesture import Gesture, make_gesture
+from model.skeleton import canonical_joint_name, default_skeleton
+
+from .errors import BvhSkeletonError
+from .kinematics import global_pose, local_rotations
+from .mapping import BodyMap, detect_body
+from .reader import BvhClip, read_bvh
+from .rest_pose import RestAlignment, align_rest
+from .topology import build_tree
+
+JointSelection = Literal["arms", "upper", "all"]
+
+#: A lead-in jump: summed joint rotation change in one frame [deg] ...
+LEAD_IN_JUMP_DEG = 80.0
+#: ... and at least this multiple of the clip's median change ...
+LEAD_IN_RATIO = 4.0
+#: ... within this time from the start [s].
+LEAD_IN_WINDOW_S = 0.5
+#: Blend frames after the jump change faster than this multiple of the median.
+BLEND_RATIO = 1.2
+#: Default frame rate of a take [Hz].
+DEFAULT_FRAMERATE = 50.0
+
+_ARM = ("sternoclavicular", "acromioclavicular", "shoulder", "elbow", "wrist")
+_AXIAL_UPPER = ("vl5", "vl3", "vl1", "vt10", "vt6", "vt1", "vc4", "vc2", "skullbase")
+
+
+def selection_joints(selection: JointSelection | Sequence[str]) -> tuple[str, ...]:
+    """The H-Anim joints (primary names) a selection may keep, in skeleton order.
+
+    ``"arms"``: clavicles, shoulders, elbows, wrists. ``"upper"``: the arms
+    plus spine, neck and head. ``"all"``: every joint the importer maps
+    (adds ``HumanoidRoot``, the pelvis and the legs). A sequence names H-Anim
+    joints explicitly.
+
+    Raises:
+        UnknownJointError: a name in an explicit list is not an H-Anim joint.
+        BvhSkeletonError: an unknown selection word.
+    """
+    order = default_skeleton(2).names
+    if isinstance(selection, str):
+        if selection == "arms":
+            want = {f"{s}_{j}" for s in "lr" for j in _ARM}
+        elif selection == "upper":
+            want = {f"{s}_{j}" for s in "lr" for j in _ARM} | set(_AXIAL_UPPER)
+        elif selection == "all":
+            want = set(order)
+        else:
+            raise BvhSkeletonError("--joints", f"expected arms, upper or all, found "
+                                   f"{selection!r}")
+    else:
+        want = {canonical_joint_name(n) for n in selection}
+    return tuple(n for n in order if n in want)
+
+
+def _angle_changes(clip: BvhClip) -> np.ndarray:
+    """Per frame step, the sum over joints of the local rotation change [deg], (frames-1,)."""
+    q = local_rotations(clip)
+    return np.degrees(quat.angle_between(q[1:], q[:-1])).sum(axis=1)
+
+
+def detect_first_frame(clip: BvhClip) -> int:
+    """The first real frame: after an added T-pose and its blend, else 0.
+
+    See the module docstring for the rule.
+    """
+    if clip.n_frames < 3:
+        return 0
+    d = _angle_changes(clip)
+    med = max(float(np.median(d)), 1e-6)
+    window = max(2, int(round(LEAD_IN_WINDOW_S * clip.framerate)))
+    window = min(window, max(2, len(d) // 4))
+    jumps = [k for k in range(min(window, len(d)))
+             if d[k] > LEAD_IN_JUMP_DEG and d[k] > LEAD_IN_RATIO * med]
+    if not jumps:
+        return 0
+    k = jumps[-1] + 1
+    limit = min(len(d), k + window)
+    while k < limit and d[k] > BLEND_RATIO * med and d[k] <= d[k - 1]:
+        k += 1
+    return min(k, clip.n_frames - 1)
+
+
+@dataclass(frozen=True, eq=False)
+class Conversion:
+    """A clip's conversion, with what it was made from (for reports and tests).
+
+    Attributes:
+        gesture: the take.
+        clip: the clip read.
+        body: the skeleton mapping.
+        alignment: the rest-pose constants.
+        first_frame: first real frame of the clip used.
+        hanim_from_world: quaternion (4,), clip world -> H-Anim axes including
+            the facing normalisation (``A``).
+    """
+
+    gesture: Gesture
+    clip: BvhClip
+    body: BodyMap
+    alignment: RestAlignment
+    first_frame: int
+    hanim_from_world: np.ndarray
+
+
+def segment_orientations(clip: BvhClip, body: BodyMap, alignment: RestAlignment,
+                         hanim_from_world: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """H-Anim segment orientations ``A * G_s * O_s``, shape (frames, sources, 4)."""
+    g = global_pose(clip, frames).orientations
+    idx = [s.joint for s in body.sources]
+    w = quat.multiply(g[:, idx], alignment.offsets[None])
+    return quat.multiply(hanim_from_world, w)
+
+
+def facing_correction(clip: BvhClip, body: BodyMap, alignment: RestAlignment,
+                      first_frame: int) -> np.ndarray:
+    """``A``: the reference's world-to-H-Anim rotation, turned so the body faces +Z at the start."""
+    a_r = alignment.hanim_from_world
+    w0 = segment_orientations(clip, body, alignment, a_r, np.array([first_frame]))[0]
+    k = 0  # the first source is the lowest trunk segment (HumanoidRoot where mapped)
+    fwd = quat.rotate(w0[k], [0.0, 0.0, 1.0])
+    if np.hypot(fwd[0], fwd[2]) < 0.2:
+        left = quat.rotate(w0[k], [1.0, 0.0, 0.0])
+        fwd = np.array([-left[2], 0.0, left[0]])
+    yaw = np.arctan2(fwd[0], fwd[2])
+    turn = quat.from_axis_angle([0.0, 1.0, 0.0], -yaw)
+    return quat.multiply(turn, a_r)
+
+
+def local_joint_rotations(body: BodyMap, world: np.ndarray) -> np.ndarray:
+    """Each mapped joint's rotation relative to its nearest mapped ancestor, (frames, sources, 4)."""
+    sk = default_skeleton(2)
+    col = {s.hanim: i for i, s in enumerate(body.sources)}
+    out = np.empty_like(world)
+    for i, s in enumerate(body.sources):
+        parent = next((a for a in reversed(sk.chain(s.hanim)[:-1]) if a in col), None)
+        if parent is None:
+            out[:, i] = world[:, i]
+        else:
+            out[:, i] = quat.multiply(quat.conjugate(world[:, col[parent]]), world[:, i])
+    return quat.normalize(out)
+
+
+def convert_clip(clip: BvhClip, *, joints: JointSelection | Sequence[str] = "arms",
+                 first_frame: int | None = None, name: str | None = None,
+                 parameters: Mapping[str, float] | None = None,
+                 framerate: float | None = DEFAULT_FRAMERATE) -> Conversion:
+    """Convert a clip already read; see :func:`bvh_to_gesture`.
+
+    Args:
+        framerate: the take's frame rate [Hz]; None keeps the clip's own.
+    """
+    if first_frame is None:
+        first = detect_first_frame(clip)
+    else:
+        first = int(first_frame)
+        if not 0 <= first < clip.n_frames:
+            raise BvhSkeletonError(clip.path, f"expected a first frame in 0-{clip.n_frames - 1},"
+                                   f" found {first_frame}")
+    frames = np.arange(first, clip.n_frames)
+    sample = np.unique(np.linspace(first, clip.n_frames - 1,
+                                   min(60, clip.n_frames - first)).astype(int))
+    tree = build_tree(clip)
+    body = detect_body(clip, frames=sample)
+    alignment = align_rest(clip, body, first_frame=first, tree=tree)
+    a = facing_correction(clip, body, alignment, first)
+    world = segment_orientations(clip, body, alignment, a, frames)
+    local = local_joint_rotations(body, world)
+    wanted = selection_joints(joints)
+    cols = [i for i, s in enumerate(body.sources) if s.hanim in wanted]
+    if not cols:
+        raise BvhSkeletonError(clip.path, f"expected some of the selected joints "
+                               f"({', '.join(wanted)}) in the clip, found none of them; "
+                               f"it maps {', '.join(body.joints)}")
+    names = tuple(body.sources[i].hanim for i in cols)
+    take_name = name if name is not None else Path(clip.path).stem or "bvh"
+    g = make_gesture(take_name, dict(parameters or {}), clip.framerate, names,
+                     quat.align_hemisphere(local[:, cols], axis=0))
+    if framerate is not None and abs(float(framerate) - clip.framerate) > 1e-9 * framerate:
+        g = g.resample(float(framerate))
+    elif framerate is not None:
+        g = g.replace(framerate=float(framerate))
+    return Conversion(g, clip, body, alignment, first, a)
+
+
+def bvh_to_gesture(path: str | os.PathLike[str], *,
+                   joints: JointSelection | Sequence[str] = "arms",
+                   first_frame: int | None = None, name: str | None = None,
+                   parameters: Mapping[str, float] | None = None,
+                   framerate: float = DEFAULT_FRAMERATE) -> Gesture:
+    """Read a BVH file as a gesture take.
+
+    Args:
+        path: the BVH file.
+        joints: ``"arms"`` (default), ``"upper"``, ``"all"`` or explicit H-Anim
+            joint names; joints the clip cannot supply are left out.
+        first_frame: first real frame of the clip (0-based); None detects an
+            added T-pose lead-in (see the module docstring).
+        name: the gesture's name (default: the file's stem).
+        parameters: the take's parameter values (default: none).
+        framerate: the take's frame rate [Hz] (default 50).
+
+    Returns:
+        The take: rotations (frames, joints, 4), (w, x, y, z), each relative to
+        its parent segment in H-Anim axes, identity = H-Anim default pose.
+
+    Raises:
+        BvhFormatError: the file is not a readable BVH file.
+        BvhSkeletonError: its skeleton cannot be mapped onto the H-Anim body.
+    """
+    return convert_clip(read_bvh(path), joints=joints, first_frame=first_frame, name=name,
+                        parameters=parameters, framerate=framerate).gesture

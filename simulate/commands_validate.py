@@ -3,11 +3,28 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from concurrent.futures import ProcessPoolExecutor
 
+from model.exceptions import GestureLabError
+
+from .io import write_text_atomic
 from .library import discover
+from .output import github_annotations, to_json, to_junit
 from .report import EXIT_BAD_INPUT, TakeReport, exit_code, format_summary, format_take
-from .validation import read_take_report
+from .settings import Profile, profile_for
+from .validation import read_take_report, validate_file
+
+
+def _jobs(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, found {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected at least 1 job, found {n}")
+    return n
 
 
 def add_validate_arguments(p: argparse.ArgumentParser) -> None:
@@ -16,40 +33,78 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
                    help=".gst files or directories (searched recursively)")
     p.add_argument("--xyzw", action="store_true",
                    help="the files store quaternions as x, y, z, w (default w, x, y, z)")
+    p.add_argument("--profile", metavar="FILE",
+                   help="settings (TOML) over the default and the library's gesturelab.toml")
+    p.add_argument("--json", metavar="FILE", help="write every finding and the settings used as "
+                   "JSON ('-' for stdout)")
+    p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report (a test case per take)")
+    p.add_argument("--format", choices=("text", "github"), default="text",
+                   help="stdout format: text (default) or GitHub workflow annotations")
+    p.add_argument("--jobs", type=_jobs, default=1, metavar="N",
+                   help="validate in N parallel processes (default 1)")
 
 
-def _reports(args: argparse.Namespace) -> tuple[list[TakeReport], list[tuple[str, str]]]:
-    found = discover(args.paths)
-    order = "xyzw" if args.xyzw else "wxyz"
-    reports = [read_take_report(f, order=order)[0] for f in found.files]
-    return reports, list(found.problems)
+def _validate_one(args: tuple[str, dict, tuple[str, ...], str]) -> TakeReport:
+    path, values, sources, order = args
+    return validate_file(path, Profile.from_dict(values, sources), order=order)  # type: ignore
 
 
 def run_info(args: argparse.Namespace) -> int:
     """Describe each take; 0 when every file reads, 2 otherwise."""
-    reports, problems = _reports(args)
-    for path, why in problems:
+    found = discover(args.paths)
+    order = "xyzw" if args.xyzw else "wxyz"
+    for path, why in found.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
-    for r in reports:
+    bad = bool(found.problems)
+    for f in found.files:
+        r, _ = read_take_report(f, order=order)
         if r.error is not None:
             print(f"gesturelab: {r.error}", file=sys.stderr)
+            bad = True
             continue
         print(format_take(r).replace("PASS ", "", 1))
-    if problems:
-        return EXIT_BAD_INPUT
-    return EXIT_BAD_INPUT if any(r.error for r in reports) else 0
+    return EXIT_BAD_INPUT if bad else 0
 
 
 def run_validate(args: argparse.Namespace) -> int:
     """Validate every take; the exit code is the verdict."""
-    reports, problems = _reports(args)
-    for path, why in problems:
+    found = discover(args.paths)
+    order = "xyzw" if args.xyzw else "wxyz"
+    for path, why in found.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
-    for r in reports:
-        if r.error is not None:
-            print(f"gesturelab: {r.error}", file=sys.stderr)
-        print(format_take(r))
-    print(format_summary(reports))
-    if problems:
+    # Settings per library root: the default, the library's gesturelab.toml, --profile.
+    profiles: dict[str, Profile] = {}
+    tasks = []
+    for f, root in zip(found.files, found.roots, strict=True):
+        if root not in profiles:
+            profiles[root] = profile_for(root, args.profile)
+        prof = profiles[root]
+        tasks.append((f, prof.to_dict(), prof.sources, order))
+    if args.jobs > 1 and len(tasks) > 1:
+        with ProcessPoolExecutor(max_workers=min(args.jobs, len(tasks), os.cpu_count() or 1)) as ex:
+            reports = list(ex.map(_validate_one, tasks))
+    else:
+        reports = [_validate_one(t) for t in tasks]
+    if args.format == "github":
+        sys.stdout.write(github_annotations(reports))
+    else:
+        for r in reports:
+            if r.error is not None:
+                print(f"gesturelab: {r.error}", file=sys.stderr)
+            print(format_take(r))
+        print(format_summary(reports))
+    settings = next(iter(profiles.values())).to_dict() if profiles else None
+    if args.json:
+        text = to_json(reports, settings)
+        if args.json == "-":
+            sys.stdout.write(text)
+        else:
+            write_text_atomic(args.json, text)
+    if args.junit:
+        write_text_atomic(args.junit, to_junit(reports))
+    if found.problems:
         return EXIT_BAD_INPUT
     return exit_code(reports)
+
+
+__all__ = ["GestureLabError", "add_validate_arguments", "run_info", "run_validate"]

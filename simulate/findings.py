@@ -7,7 +7,7 @@ from typing import Literal
 
 #: The names of the checks; every finding carries one.
 CHECKS = ("joint_limit", "self_collision", "ground", "angular_velocity", "spike", "torque",
-          "tracking", "limb_length", "consistency", "blend", "file")
+          "tracking", "limb_length", "consistency", "blend")
 
 Severity = Literal["error", "warning"]
 

@@ -29,7 +29,9 @@ class TakeReport:
         findings: what the checks found, worst first.
         notes: things the reader noticed that are not findings (normalised quaternions, ...).
         error: why the file could not be read, or None.
+        error_line: the line of the file that ``error`` is about, when there is one.
         frame_lines: the 1-based line of each frame's ``*`` (for annotations).
+        profile_sources: the settings files applied to this take, in order.
     """
 
     path: str
@@ -42,7 +44,9 @@ class TakeReport:
     findings: tuple[Finding, ...] = ()
     notes: tuple[str, ...] = ()
     error: str | None = None
+    error_line: int | None = None
     frame_lines: tuple[int, ...] = field(default=(), repr=False)
+    profile_sources: tuple[str, ...] = ()
 
     @property
     def verdict(self) -> Verdict:
@@ -66,6 +70,7 @@ class TakeReport:
             "frames": self.frames, "framerate": self.framerate, "duration_ms": self.duration_ms,
             "joints": list(self.joints), "verdict": self.verdict, "error": self.error,
             "notes": list(self.notes), "findings": [f.to_dict() for f in self.findings],
+            "profile": list(self.profile_sources),
         }
 
 

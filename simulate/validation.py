@@ -1,18 +1,107 @@
-"""Validating one take: read it, run the checks, make its report."""
+"""Validating takes: read each, run every check, make its report.
+
+The checks run in this order on one take: the quaternion-level ones
+(``joint_limit``, ``angular_velocity``, ``spike``), then one playback on the
+humanoid (inverse dynamics and collision detection per frame) feeding
+``torque``, ``self_collision`` and ``ground``, then the ``tracking``
+simulation, which reuses the playback's torques as its feed-forward.
+"""
 
 from __future__ import annotations
 
-from model.exceptions import GestureLabError
-from model.gst import GstFile, QuaternionOrder, read_gst
+import functools
+from collections.abc import Callable, Sequence
+from dataclasses import replace
 
+from model.exceptions import GestureLabError, GstFormatError
+from model.gesture import Gesture
+from model.gst import QuaternionOrder, read_gst
+from model.humanoid import Humanoid, build_humanoid
+from model.skeleton import UNMODELLED_HANIM_JOINTS, default_skeleton
+
+from .checks.contacts import check_ground, check_self_collision
+from .checks.joint_limit import check_joint_limits
+from .checks.motion import check_angular_velocity, check_spikes
+from .checks.torque import check_torques
+from .checks.tracking import check_tracking, simulate_tracking
+from .findings import Finding
+from .playback import play
 from .report import TakeReport
+from .settings import Profile
+
+#: Every check `validate` runs on a single take, in order.
+TAKE_CHECKS = ("joint_limit", "angular_velocity", "spike", "torque", "self_collision", "ground",
+               "tracking")
+
+
+@functools.lru_cache(maxsize=8)
+def avatar_humanoid(mass: float, sex: str, stature: float) -> Humanoid:
+    """The humanoid for an avatar (built once per process and avatar)."""
+    sk = default_skeleton(2)
+    if abs(stature - sk.stature) > 1e-9:
+        sk = sk.scaled(stature)
+    return build_humanoid(sk, mass=mass, sex=sex)  # type: ignore[arg-type]
+
+
+def humanoid_for(profile: Profile) -> Humanoid:
+    """The humanoid of a profile's ``[avatar]`` section."""
+    a = profile["avatar"]
+    return avatar_humanoid(float(a["mass_kg"]), str(a["sex"]), float(a["stature_m"]))
+
+
+def check_gesture(g: Gesture, humanoid: Humanoid, profile: Profile,
+                  checks: Sequence[str] = TAKE_CHECKS) -> list[Finding]:
+    """Every finding of the named checks on one take, worst first."""
+    found: list[Finding] = []
+    if "joint_limit" in checks:
+        found += check_joint_limits(g, profile["joint_limit"])
+    if "angular_velocity" in checks:
+        found += check_angular_velocity(g, profile["angular_velocity"])
+    if "spike" in checks:
+        found += check_spikes(g, profile["spike"])
+    needs_contacts = "self_collision" in checks or "ground" in checks
+    needs_dynamics = "torque" in checks or "tracking" in checks
+    if needs_contacts or needs_dynamics:
+        t = profile["torque"]
+        depth = min(float(profile["self_collision"]["max_depth_cm"]),
+                    float(profile["ground"]["max_depth_cm"])) / 100.0
+        pb = play(g, humanoid, window_s=float(t["smoothing_window_s"]),
+                  order=int(t["smoothing_order"]), min_depth=depth, contacts=needs_contacts,
+                  dynamics=needs_dynamics)
+        if "torque" in checks:
+            found += check_torques(pb.torque, humanoid, t)
+        if "self_collision" in checks:
+            found += check_self_collision(pb.contacts, g.n_frames, humanoid,
+                                          profile["self_collision"])
+        if "ground" in checks:
+            found += check_ground(pb.contacts, g.n_frames, humanoid, profile["ground"])
+        if "tracking" in checks and g.n_frames > 1:
+            result = simulate_tracking(g, humanoid, pb.torque, profile["tracking"], t)
+            found += check_tracking(result, profile["tracking"])
+    return sorted(found, key=Finding.sort_key)
+
+
+def unmodelled_notes(g: Gesture, humanoid: Humanoid) -> list[str]:
+    """Notes for valid H-Anim joints the humanoid does not model (never dropped silently)."""
+    missing = humanoid.unmodelled(g.joints)
+    if not missing:
+        return []
+    beyond = [j for j in missing if j in UNMODELLED_HANIM_JOINTS]
+    return [f"joint{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
+            f"{'are' if len(missing) > 1 else 'is'} valid H-Anim but not modelled by the humanoid "
+            f"(LOA {humanoid.skeleton.loa}{'; LOA 3-4 joints' if beyond else ''}): not checked"]
+
+
+Reader = Callable[[str], tuple[Gesture, dict]]
 
 
 def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
-                     ) -> tuple[TakeReport, GstFile | None]:
+                     ) -> tuple[TakeReport, Gesture | None]:
     """Read ``path`` into a report with no findings yet (or the reason it cannot be read)."""
     try:
         gf = read_gst(path, order=order)
+    except GstFormatError as e:
+        return TakeReport(path=path, error=str(e), error_line=e.line), None
     except GestureLabError as e:
         return TakeReport(path=path, error=str(e)), None
     g = gf.gesture
@@ -23,4 +112,17 @@ def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
     return TakeReport(path=path, name=g.name, parameters=tuple(g.parameters.items()),
                       frames=g.n_frames, framerate=g.framerate, duration_ms=g.duration_ms,
                       joints=g.joints, notes=tuple(notes),
-                      frame_lines=tuple(int(x) for x in gf.frame_lines)), gf
+                      frame_lines=tuple(int(x) for x in gf.frame_lines)), g
+
+
+def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",
+                  checks: Sequence[str] = TAKE_CHECKS) -> TakeReport:
+    """Read and check one take file."""
+    report, g = read_take_report(path, order=order)
+    if g is None:
+        return report
+    humanoid = humanoid_for(profile)
+    findings = check_gesture(g, humanoid, profile, checks)
+    notes = report.notes + tuple(unmodelled_notes(g, humanoid))
+    return replace(report, findings=tuple(findings), notes=notes,
+                   profile_sources=profile.sources)

@@ -1,0 +1,89 @@
+"""``self_collision`` and ``ground``: penetrations found by MuJoCo's collision detection.
+
+Pairs of segments that touch by construction (a segment, its parent and its
+grandparent; the trunk's own parts; the fingers of one hand) are excluded in
+the humanoid itself (``model.humanoid``). Touching is allowed, and so is a
+shallow penetration (soft tissue); deeper than the profile's ``max_depth_cm``
+is a finding, reported per segment pair and run of frames with the deepest
+penetration.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Mapping
+
+import numpy as np
+
+from model.humanoid import Humanoid
+
+from ..findings import Finding
+from ..playback import Contact
+from .ranges import findings_over, span
+
+
+def _depth_series(contacts: tuple[Contact, ...], n_frames: int,
+                  key) -> dict[tuple, np.ndarray]:
+    series: dict[tuple, np.ndarray] = defaultdict(lambda: np.zeros(n_frames))
+    for c in contacts:
+        k = key(c)
+        if k is None:
+            continue
+        s = series[k]
+        s[c.frame] = max(s[c.frame], c.depth)
+    return dict(series)
+
+
+def check_self_collision(contacts: tuple[Contact, ...], n_frames: int, humanoid: Humanoid,
+                         settings: Mapping) -> list[Finding]:
+    """One finding per segment pair and run of frames deeper than ``max_depth_cm``."""
+    m = humanoid.model
+
+    def body_name(b: int) -> str:
+        return mujoco_name(m, b)
+
+    def key(c: Contact):
+        if c.body1 == 0 or c.body2 == 0:
+            return None
+        a, b = sorted((body_name(c.body1), body_name(c.body2)))
+        return (a, b)
+
+    limit = float(settings["max_depth_cm"])
+    out: list[Finding] = []
+    for (a, b), depth in sorted(_depth_series(contacts, n_frames, key).items()):
+        cm = depth * 100.0
+
+        def message(worst, lim, f0, f1, w, a=a, b=b):
+            return (f"{a} and {b} interpenetrate by {worst:.1f} cm at {span(f0, f1)} "
+                    f"(touching is fine; limit {lim:.1f} cm)")
+        out += findings_over("self_collision", settings["severity"], f"{a}/{b}", cm, limit, "cm",
+                             message, join_gap=1)
+    return out
+
+
+def check_ground(contacts: tuple[Contact, ...], n_frames: int, humanoid: Humanoid,
+                 settings: Mapping) -> list[Finding]:
+    """One finding per segment and run of frames sunk deeper than ``max_depth_cm`` into the floor."""
+    m = humanoid.model
+
+    def key(c: Contact):
+        if (c.body1 == 0) == (c.body2 == 0):
+            return None
+        return (mujoco_name(m, c.body2 if c.body1 == 0 else c.body1),)
+
+    limit = float(settings["max_depth_cm"])
+    out: list[Finding] = []
+    for (seg,), depth in sorted(_depth_series(contacts, n_frames, key).items()):
+        def message(worst, lim, f0, f1, w, seg=seg):
+            return (f"{seg} is {worst:.1f} cm below the floor at {span(f0, f1)} (limit {lim:.1f} "
+                    f"cm; the avatar's root is fixed)")
+        out += findings_over("ground", settings["severity"], seg, depth * 100.0, limit, "cm",
+                             message, join_gap=1)
+    return out
+
+
+def mujoco_name(model, body_id: int) -> str:
+    """A body's name."""
+    import mujoco
+
+    return mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body_id) or f"body{body_id}"

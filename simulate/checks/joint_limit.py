@@ -1,0 +1,265 @@
+"""``joint_limit``: anatomical range of motion, decomposed the way each joint moves.
+
+Every joint's rotation (relative to its parent segment, H-Anim axes) is split
+into swing and twist about the long axis of the segment it moves (the upper
+arm, forearm, hand, thigh, finger bones point down, -Y, in the default pose;
+the foot points forward, +Z; the spine and head up, +Y):
+
+- ball joints (shoulder, hip): the swing is the limb's *elevation* in a
+  *plane of elevation* (0 = forward, 90 = to the side, 180 = backward, -90 =
+  across the body); the elevation limit depends on the plane, and the limit of
+  the twist (humeral rotation) on the elevation. This is the swing-twist
+  parameterisation of Baerlocher & Boulic (hanim.md 3.4); a MuJoCo ball
+  joint's single ``range`` could not say any of it.
+- hinge-like joints (elbow, knee, finger joints): flexion is the swing about
+  the hinge axis, with a narrow tolerance off that axis; the elbow's twist is
+  the forearm's pronation/supination (H-Anim has no radioulnar joint at LOA 1
+  and 2, so forearm rotation lives in the elbow joint).
+- the wrist and ankle: two swing axes (flexion/extension and deviation;
+  dorsi/plantarflexion) and a small twist.
+- the spine (vl5 up to vt1), the neck (vc4 up to the skull) and the shoulder
+  girdle are checked composed, against the ranges of the whole region.
+
+Limits come from the profile's ``[joint_limit]`` section (AAOS and the other
+tables of hanim.md 3.1-3.2), widened by ``margin_deg``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from model import quaternion as quat
+from model.gesture import Gesture
+
+from ..findings import Finding
+from .ranges import findings_over, span
+
+DOWN = np.array([0.0, -1.0, 0.0])
+UP = np.array([0.0, 1.0, 0.0])
+FORWARD = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class Measure:
+    """One signed anatomical angle of a joint over time, with its two limits.
+
+    Attributes:
+        where: the joint (or the joints of a composed region).
+        positive: what a positive value is called ("flexed").
+        negative: what a negative value is called ("hyperextended"), or None
+            when the measure is a magnitude.
+        values: the angle per frame [deg], shape (frames,).
+        positive_limit: limit for positive values [deg], shape (frames,) or ().
+        negative_limit: limit for negative values [deg], shape (frames,) or ().
+        context: per-frame text for a pose-dependent limit, or None.
+    """
+
+    where: str
+    positive: str
+    negative: str | None
+    values: np.ndarray
+    positive_limit: np.ndarray | float
+    negative_limit: np.ndarray | float = 0.0
+    context: tuple[str, ...] | None = None
+
+
+def _deg(x: np.ndarray) -> np.ndarray:
+    return np.degrees(x)
+
+
+def _decompose(q: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(swing rotation vector (F, 3) [deg], twist (F,) [deg]) about ``axis``."""
+    swing, twist = quat.swing_twist(q, axis)
+    return _deg(quat.rotation_vector(swing)), _deg(twist)
+
+
+def _side(joint: str) -> float:
+    """+1 for the humanoid's left, -1 for its right (the sign of its X)."""
+    return 1.0 if joint.startswith("l_") else -1.0
+
+
+def _ball(joint: str, q: np.ndarray, s: Mapping, kind: str) -> list[Measure]:
+    """Shoulder or hip: elevation by plane, then twist by elevation."""
+    side = _side(joint)
+    d = quat.rotate(q, DOWN)
+    elevation = _deg(np.arccos(np.clip(-d[:, 1], -1.0, 1.0)))
+    lateral = d[:, 0] * side  # towards the limb's own side
+    plane = _deg(np.arctan2(lateral, d[:, 2]))
+    _, twist = _decompose(q, DOWN)
+    # Right side: a positive twist about -Y turns a forward-pointing forearm outwards
+    # (external rotation); the left side mirrors it.
+    external = twist * (-side)
+    m = float(s["margin_deg"])
+    ctx = tuple(f"in the {p:.0f} deg plane of elevation" for p in plane)
+    if kind == "shoulder":
+        elev_lim = np.interp(plane, s["shoulder_plane_deg"], s["shoulder_elevation_deg"],
+                             period=360.0)
+        er = np.interp(elevation, s["shoulder_twist_elevation_deg"],
+                       s["shoulder_external_rotation_deg"])
+        ir = np.interp(elevation, s["shoulder_twist_elevation_deg"],
+                       s["shoulder_internal_rotation_deg"])
+    else:
+        planes = [-180.0, -90.0, 0.0, 90.0, 180.0]
+        lims = [s["hip_extension_deg"], s["hip_adduction_deg"], s["hip_flexion_deg"],
+                s["hip_abduction_deg"], s["hip_extension_deg"]]
+        elev_lim = np.interp(plane, planes, lims, period=360.0)
+        er = ir = np.full_like(elevation, float(s["hip_rotation_deg"]))
+    tctx = tuple(f"at {e:.0f} deg elevation" for e in elevation)
+    return [
+        Measure(joint, "elevated", None, elevation, elev_lim + m, context=ctx),
+        Measure(joint, "externally rotated", "internally rotated", external, er + m, ir + m,
+                context=tctx),
+    ]
+
+
+def _hinge(joint: str, q: np.ndarray, axis_index: int, flex_sign: float, flex: float,
+           hyper: float, off_axis: float, twist_pos: tuple[str, float] | None,
+           twist_neg: tuple[str, float] | None, margin: float,
+           long_axis: np.ndarray = DOWN) -> list[Measure]:
+    sw, tw = _decompose(q, long_axis)
+    flexion = sw[:, axis_index] * flex_sign
+    off = np.delete(sw, [axis_index], axis=1)
+    off = np.linalg.norm(off, axis=1)  # the other swing component (the long axis has none)
+    out = [Measure(joint, "flexed", "hyperextended", flexion, flex + margin, hyper + margin),
+           Measure(joint, "bent off its hinge axis", None, off, off_axis + margin)]
+    if twist_pos is not None and twist_neg is not None:
+        out.append(Measure(joint, twist_pos[0], twist_neg[0], tw, twist_pos[1] + margin,
+                           twist_neg[1] + margin))
+    return out
+
+
+def _total(where: str, q: np.ndarray, limit: float, margin: float) -> list[Measure]:
+    return [Measure(where, "rotated", None, _deg(quat.angle(q)), limit + margin)]
+
+
+def _region(where: str, q: np.ndarray, s: Mapping, prefix: str, margin: float) -> list[Measure]:
+    """Spine or neck composed: flexion/extension, lateral flexion, axial rotation."""
+    sw, tw = _decompose(q, UP)
+    return [
+        Measure(where, "flexed", "extended", sw[:, 0], s[f"{prefix}_flexion_deg"] + margin,
+                s[f"{prefix}_extension_deg"] + margin),
+        Measure(where, "bent sideways", None, np.abs(sw[:, 2]), s[f"{prefix}_lateral_deg"] + margin),
+        Measure(where, "turned", None, np.abs(tw), s[f"{prefix}_rotation_deg"] + margin),
+    ]
+
+
+_SPINE = ("vl5", "vl3", "vl1", "vt10", "vt6", "vt1")
+_NECK = ("vc4", "vc2", "skullbase")
+_FINGERS = ("index", "middle", "ring", "pinky")
+
+
+def measures(g: Gesture, s: Mapping) -> list[Measure]:
+    """Every anatomical measure of every joint the take moves."""
+    rot = g.rotations
+    col = {j: i for i, j in enumerate(g.joints)}
+    m = float(s["margin_deg"])
+    out: list[Measure] = []
+
+    def composed(chain: Iterable[str]) -> tuple[list[str], np.ndarray] | None:
+        present = [j for j in chain if j in col]
+        if not present:
+            return None
+        q = np.tile(quat.IDENTITY, (g.n_frames, 1))
+        for j in chain:
+            if j in col:
+                q = quat.multiply(q, rot[:, col[j]])
+        return present, q
+
+    for chain, prefix in ((_SPINE, "spine"), (_NECK, "neck")):
+        c = composed(chain)
+        if c is not None:
+            names, q = c
+            label = names[0] if len(names) == 1 else f"{names[0]}..{names[-1]}"
+            out += _region(label, q, s, prefix, m)
+    for side in ("l", "r"):
+        c = composed((f"{side}_sternoclavicular", f"{side}_acromioclavicular"))
+        if c is not None:
+            names, q = c
+            out += _total("..".join(names) if len(names) > 1 else names[0], q,
+                          s["girdle_total_deg"], m)
+
+    for j, i in col.items():
+        q = rot[:, i]
+        sgn = -_side(j)  # +1 on the right, -1 on the left
+        base = j[2:] if j[:2] in ("l_", "r_") else j
+        if base == "shoulder":
+            out += _ball(j, q, s, "shoulder")
+        elif base == "hip":
+            out += _ball(j, q, s, "hip")
+        elif base == "elbow":
+            # Flexion about -X; right forearm pronation is a negative twist about -Y.
+            out += _hinge(j, q, 0, -1.0, s["elbow_flexion_deg"], s["elbow_hyperextension_deg"],
+                          s["elbow_off_axis_deg"],
+                          ("supinated", s["elbow_supination_deg"] if sgn > 0
+                           else s["elbow_pronation_deg"]),
+                          ("pronated", s["elbow_pronation_deg"] if sgn > 0
+                           else s["elbow_supination_deg"]), m)
+            if sgn < 0:  # left: the same twist means the opposite
+                out[-1] = Measure(j, "pronated", "supinated", out[-1].values,
+                                  s["elbow_pronation_deg"] + m, s["elbow_supination_deg"] + m)
+        elif base == "knee":
+            out += _hinge(j, q, 0, 1.0, s["knee_flexion_deg"], s["knee_hyperextension_deg"],
+                          s["knee_off_axis_deg"], ("twisted", s["knee_twist_deg"]),
+                          ("twisted", s["knee_twist_deg"]), m)
+        elif base == "wrist":
+            sw, tw = _decompose(q, DOWN)
+            flexion = sw[:, 2] * sgn  # towards the palm: +Z on the right, -Z on the left
+            radial = -sw[:, 0]
+            out += [Measure(j, "flexed", "extended", flexion, s["wrist_flexion_deg"] + m,
+                            s["wrist_extension_deg"] + m),
+                    Measure(j, "radially deviated", "ulnarly deviated", radial,
+                            s["wrist_radial_deg"] + m, s["wrist_ulnar_deg"] + m),
+                    Measure(j, "twisted", None, np.abs(tw), s["wrist_twist_deg"] + m)]
+        elif base == "ankle":
+            sw, tw = _decompose(q, FORWARD)
+            plantar = sw[:, 0]
+            inversion = tw * sgn
+            out += [Measure(j, "plantarflexed", "dorsiflexed", plantar,
+                            s["ankle_plantarflexion_deg"] + m, s["ankle_dorsiflexion_deg"] + m),
+                    Measure(j, "inverted", "everted", inversion, s["ankle_inversion_deg"] + m,
+                            s["ankle_eversion_deg"] + m),
+                    Measure(j, "turned", None, np.abs(sw[:, 1]), s["small_joint_total_deg"] + m)]
+        elif base.rstrip("0123") in _FINGERS and base[-1] in "123":
+            k = int(base[-1])
+            flex = {1: s["finger_mcp_flexion_deg"], 2: s["finger_pip_flexion_deg"],
+                    3: s["finger_dip_flexion_deg"]}[k]
+            hyper = s["finger_mcp_hyperextension_deg"] if k == 1 else s[
+                "finger_ip_hyperextension_deg"]
+            off = s["finger_mcp_abduction_deg"] if k == 1 else s["finger_twist_deg"]
+            out += _hinge(j, q, 2, sgn, flex, hyper, off, ("twisted", s["finger_twist_deg"]),
+                          ("twisted", s["finger_twist_deg"]), m)
+        elif base.rstrip("0") in _FINGERS and base.endswith("0"):
+            out += _total(j, q, s["small_joint_total_deg"], m)
+        elif base.startswith("thumb"):
+            lim = {"thumb1": s["thumb_cmc_total_deg"], "thumb2": s["thumb_mcp_flexion_deg"],
+                   "thumb3": s["thumb_ip_flexion_deg"]}.get(base, s["thumb_cmc_total_deg"])
+            out += _total(j, q, lim, m)
+        elif base in ("tarsometatarsal", "midtarsal", "tarsal_interphalangeal"):
+            out += _total(j, q, s["small_joint_total_deg"], m)
+        elif j == "sacroiliac":
+            out += _total(j, q, s["pelvis_total_deg"], m)
+        # HumanoidRoot turns the whole body; spine, neck and girdle joints are composed above;
+        # joints beyond the humanoid (LOA 3 and 4) are reported elsewhere as unmodelled.
+    return out
+
+
+def check_joint_limits(g: Gesture, settings: Mapping) -> list[Finding]:
+    """``joint_limit`` findings: every run of frames where a measure is beyond its limit."""
+    severity = settings["severity"]
+    margin = float(settings["margin_deg"])
+    out: list[Finding] = []
+    for ms in measures(g, settings):
+        directions = [(ms.positive, ms.values, ms.positive_limit)]
+        if ms.negative is not None:
+            directions.append((ms.negative, -ms.values, ms.negative_limit))
+        for word, values, limit in directions:
+            def message(worst, lim, a, b, w, word=word, ms=ms):
+                ctx = f" {ms.context[w]}" if ms.context is not None else ""
+                return (f"{ms.where} {word} {worst:.0f} deg at {span(a, b)} (limit "
+                        f"{lim - margin:.0f} deg{ctx}, +{margin:.0f} margin)")
+            out += findings_over("joint_limit", severity, ms.where, values, limit, "deg",
+                                 message)
+    return out

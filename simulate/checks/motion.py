@@ -1,0 +1,122 @@
+"""``angular_velocity`` and ``spike``: how fast joints turn, and sensor glitches.
+
+Both work on the take's quaternions directly, in the moving frame of each
+joint, and both are blind to q -> -q sign flips (every angle here is the
+angle of a relative rotation, the same for q and -q).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from model import quaternion as quat
+from model.gesture import Gesture
+
+from ..findings import Finding
+from .ranges import findings_over, frame_ranges, span
+
+DOWN = np.array([0.0, -1.0, 0.0])
+UP = np.array([0.0, 1.0, 0.0])
+FORWARD = np.array([0.0, 0.0, 1.0])
+
+
+def long_axis(joint: str) -> np.ndarray:
+    """The long axis of the segment a joint moves, in its own frame (default pose)."""
+    base = joint[2:] if joint[:2] in ("l_", "r_") else joint
+    if base in ("ankle", "talocrural", "tarsometatarsal", "midtarsal", "tarsal_interphalangeal"):
+        return FORWARD
+    if joint in ("HumanoidRoot", "humanoid_root", "sacroiliac") or joint.startswith("v") or \
+            joint == "skullbase" or base in ("sternoclavicular", "acromioclavicular"):
+        return UP
+    return DOWN
+
+
+def frame_velocities(g: Gesture, smoothing_frames: int) -> np.ndarray:
+    """Angular velocity of every joint at every frame [rad/s], shape (frames, joints, 3).
+
+    Between-frame velocities (moving frame) are averaged over ``smoothing_frames``
+    and moved to the frame times.
+    """
+    if g.n_frames < 2:
+        return np.zeros((g.n_frames, len(g.joints), 3))
+    mid = quat.angular_velocity(g.rotations, g.dt)
+    k = max(1, int(smoothing_frames))
+    if k > 1 and mid.shape[0] >= k:
+        kernel = np.ones(k) / k
+        mid = np.apply_along_axis(lambda s: np.convolve(s, kernel, mode="same"), 0, mid)
+    vel = np.empty((g.n_frames,) + mid.shape[1:])
+    vel[1:-1] = 0.5 * (mid[1:] + mid[:-1])
+    vel[0], vel[-1] = mid[0], mid[-1]
+    return vel
+
+
+def check_angular_velocity(g: Gesture, settings: Mapping) -> list[Finding]:
+    """Peak swing and twist speeds per joint against the profile's ceilings."""
+    vel = frame_velocities(g, settings["smoothing_frames"])
+    out: list[Finding] = []
+    for j, name in enumerate(g.joints):
+        if name in ("HumanoidRoot", "humanoid_root"):
+            continue  # turning the whole body is the root's, not a joint's
+        a = long_axis(name)
+        w = vel[:, j]
+        twist = np.degrees(np.abs(w @ a))
+        swing = np.degrees(np.linalg.norm(w - np.outer(w @ a, a), axis=1))
+        for what, series, limit, sev in (
+                ("swings", swing, settings["max_swing_deg_s"], settings["swing_severity"]),
+                ("twists", twist, settings["max_twist_deg_s"], settings["twist_severity"])):
+            def message(worst, lim, f0, f1, w_, name=name, what=what):
+                return (f"{name} {what} at {worst:.0f} deg/s at {span(f0, f1)} "
+                        f"(limit {lim:.0f} deg/s)")
+            out += findings_over("angular_velocity", sev, name, series, float(limit), "deg/s",
+                                 message)
+    return out
+
+
+def spike_excursions(q: np.ndarray, max_frames: int, ratio: float) -> np.ndarray:
+    """How far each frame jumps away from its surroundings and back [deg], shape (frames,).
+
+    For every window of 1 to ``max_frames`` frames, the excursion is the largest
+    angle between a frame in the window and the slerp between the frames just
+    before and just after it. It counts only when it is ``ratio`` times larger
+    than both the chord between those two frames and the one-frame steps just
+    outside the window (a jump and a return far beyond what the neighbours show).
+    """
+    f = q.shape[0]
+    out = np.zeros(f)
+    steps = quat.angle_between(q[1:], q[:-1])  # steps[i]: frame i -> i+1
+    for length in range(1, max_frames + 1):
+        b = np.arange(1, f - length) - 1  # frame before the window
+        e = b + length + 1  # frame after
+        if b.size == 0:
+            continue
+        chord = quat.angle_between(q[b], q[e])
+        before = np.where(b > 0, steps[np.maximum(b - 1, 0)], 0.0)
+        after = np.where(e < f - 1, steps[np.minimum(e, f - 2)], 0.0)
+        excursion = np.zeros(b.size)
+        for k in range(1, length + 1):
+            ref = quat.slerp(q[b], q[e], np.full(b.size, k / (length + 1)))
+            excursion = np.maximum(excursion, quat.angle_between(q[b + k], ref))
+        ok = excursion >= ratio * np.maximum(chord, np.maximum(before, after))
+        for k in range(1, length + 1):
+            idx = b + k
+            out[idx] = np.maximum(out[idx], np.where(ok, np.degrees(excursion), 0.0))
+    return out
+
+
+def check_spikes(g: Gesture, settings: Mapping) -> list[Finding]:
+    """Sensor glitches: a joint that jumps away and comes back within a few frames."""
+    out: list[Finding] = []
+    limit = float(settings["min_excursion_deg"])
+    for j, name in enumerate(g.joints):
+        exc = spike_excursions(g.rotations[:, j], int(settings["max_frames"]),
+                               float(settings["reversal_ratio"]))
+        for a, b in frame_ranges(exc >= limit):
+            w = a + int(np.argmax(exc[a:b + 1]))
+            out.append(Finding(
+                check="spike", severity=settings["severity"], where=name, first_frame=a,
+                last_frame=b, value=float(exc[w]), limit=limit, unit="deg", worst_frame=w,
+                message=(f"{name} jumps {exc[w]:.0f} deg away and back at {span(a, b)} (a sensor "
+                         f"glitch; limit {limit:.0f} deg)")))
+    return out

@@ -1,0 +1,76 @@
+"""``torque``: inverse dynamics against human maximal joint torques.
+
+Torques come from ``mj_inverse`` on the fixed-root humanoid under gravity,
+with velocities and accelerations of the smoothed take (``simulate.playback``).
+The limit of each joint is the profile's value for its group (for a 75 kg
+man, hanim.md 4.1), scaled by the avatar's body mass and, for a woman, by the
+female factor. The root (``HumanoidRoot``) is held by the world, not by muscles.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from model.humanoid import Humanoid
+
+from ..findings import Finding
+from .ranges import findings_over, span
+
+_SPINE = {"sacroiliac", "vl5", "vl3", "vl1", "vt10", "vt6", "vt1"}
+_NECK = {"vc4", "vc2", "skullbase"}
+
+
+def torque_group(joint: str) -> str | None:
+    """The profile key (``<group>_nm``) of a joint, or None for the root."""
+    if joint == "HumanoidRoot":
+        return None
+    if joint in _SPINE:
+        return "spine"
+    if joint in _NECK:
+        return "neck"
+    base = joint[2:]
+    if base in ("shoulder", "elbow", "wrist", "hip", "knee", "ankle"):
+        return base
+    if base in ("sternoclavicular", "acromioclavicular"):
+        return "girdle"
+    if base in ("tarsometatarsal", "midtarsal", "tarsal_interphalangeal"):
+        return "toe"
+    return "finger"
+
+
+def torque_limits(humanoid: Humanoid, settings: Mapping) -> dict[str, float]:
+    """Peak torque [N m] per modelled joint for this avatar's mass and sex."""
+    scale = humanoid.mass / float(settings["reference_mass_kg"])
+    if humanoid.sex == "female":
+        scale *= float(settings["female_factor"])
+    out = {}
+    for j in humanoid.joints:
+        g = torque_group(j)
+        if g is not None:
+            out[j] = float(settings[f"{g}_nm"]) * scale
+    return out
+
+
+def check_torques(torque: np.ndarray, humanoid: Humanoid, settings: Mapping,
+                  joints: tuple[str, ...] | None = None) -> list[Finding]:
+    """Runs of frames where a joint's torque magnitude exceeds its limit.
+
+    Args:
+        torque: (frames, nv) from inverse dynamics [N m].
+        joints: the joints to check (default: every modelled joint but the root).
+    """
+    limits = torque_limits(humanoid, settings)
+    who = f"this {humanoid.mass:g} kg {humanoid.sex} avatar"
+    out: list[Finding] = []
+    for j in joints or tuple(limits):
+        if j not in limits:
+            continue
+        a = humanoid.dof_address(j)
+        mag = np.linalg.norm(torque[:, a:a + 3], axis=1)
+
+        def message(worst, lim, f0, f1, w, j=j):
+            return f"{j} needs {worst:.0f} N m at {span(f0, f1)} (limit {lim:.0f} N m for {who})"
+        out += findings_over("torque", settings["severity"], j, mag, limits[j], "N m", message)
+    return out

@@ -1,0 +1,80 @@
+"""Machine-readable verdicts: JSON, JUnit XML, and GitHub workflow annotations."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from xml.etree import ElementTree as ET
+
+from .report import TakeReport, format_summary
+
+
+def to_json(reports: Sequence[TakeReport], settings: dict | None) -> str:
+    """Every take, every finding, and the settings used, as JSON text."""
+    doc = {
+        "tool": "gesturelab",
+        "summary": {
+            "takes": len(reports),
+            "passed": sum(r.verdict == "pass" for r in reports),
+            "failed": sum(r.verdict == "fail" for r in reports),
+            "unreadable": sum(r.verdict == "unreadable" for r in reports),
+        },
+        "settings": settings,
+        "takes": [r.to_dict() for r in reports],
+    }
+    return json.dumps(doc, indent=2) + "\n"
+
+
+def to_junit(reports: Sequence[TakeReport]) -> str:
+    """A JUnit XML document: each take a test case, failing on its error findings."""
+    suite = ET.Element("testsuite", name="gesturelab validate", tests=str(len(reports)),
+                       failures=str(sum(r.verdict == "fail" for r in reports)),
+                       errors=str(sum(r.verdict == "unreadable" for r in reports)), skipped="0")
+    for r in reports:
+        case = ET.SubElement(suite, "testcase", classname=r.name or "unreadable", name=r.path)
+        if r.error is not None:
+            ET.SubElement(case, "error", message=r.error, type="unreadable").text = r.error
+            continue
+        errors = [f for f in r.findings if f.severity == "error"]
+        if errors:
+            fail = ET.SubElement(case, "failure", message=errors[0].message, type=errors[0].check)
+            fail.text = "\n".join(f"{f.severity}: {f.check}: {f.message}" for f in r.findings)
+        other = [f"{f.severity}: {f.check}: {f.message}" for f in r.findings
+                 if f.severity != "error"] + [f"note: {n}" for n in r.notes]
+        if other:
+            ET.SubElement(case, "system-out").text = "\n".join(other)
+    ET.indent(suite)
+    return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(suite, encoding="unicode") + \
+        "\n"
+
+
+def _escape_data(s: str) -> str:
+    return s.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+
+
+def _escape_prop(s: str) -> str:
+    return _escape_data(s).replace(":", "%3A").replace(",", "%2C")
+
+
+def github_annotations(reports: Sequence[TakeReport]) -> str:
+    """GitHub Actions workflow commands: one annotation per finding, at its first frame's line."""
+    lines = []
+    for r in reports:
+        if r.error is not None:
+            where = f"file={_escape_prop(r.path)}"
+            if r.error_line:
+                where += f",line={r.error_line}"
+            lines.append(f"::error {where},title=unreadable take::{_escape_data(r.error)}")
+            continue
+        for f in r.findings:
+            where = f"file={_escape_prop(r.path)}"
+            line = r.line_of_frame(f.first_frame)
+            if line is not None:
+                where += f",line={line}"
+                end = r.line_of_frame(f.last_frame)
+                if end is not None and end != line:
+                    where += f",endLine={end}"
+            lines.append(f"::{f.severity} {where},title={_escape_prop(f.check)}::"
+                         f"{_escape_data(f.message)}")
+    lines.append(format_summary(reports))
+    return "\n".join(lines) + "\n"

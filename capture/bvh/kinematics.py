@@ -96,12 +96,20 @@ def local_offsets(clip: BvhClip, frames: Sequence[int] | np.ndarray | None = Non
 
 
 def zero_offsets(clip: BvhClip) -> np.ndarray:
-    """The skeleton's offsets (joints, 3) with every channel at zero rotation.
+    """The skeleton's offsets (joints, 3): the shape of the rest pose.
 
-    Position channels replace offsets, so their values in frame 0 are used
-    (they are constant for every joint but the root in real files).
+    A position channel that is constant over the clip replaces its OFFSET
+    component (Bandai Namco files give every joint such channels); one that
+    varies is root motion, not skeleton, and the OFFSET is kept.
     """
-    return local_offsets(clip, [0])[0]
+    out = np.array([j.offset for j in clip.joints], dtype=np.float64)
+    for j, joint in enumerate(clip.joints):
+        for k, ch in enumerate(joint.channels):
+            if ch.endswith("position"):
+                col = clip.motion[:, joint.first_channel + k]
+                if np.ptp(col) <= 1e-9 * max(1.0, float(np.abs(col).max())):
+                    out[j, "XYZ".index(ch[0])] = col[0]
+    return out
 
 
 def global_pose(clip: BvhClip, frames: Sequence[int] | np.ndarray | None = None,

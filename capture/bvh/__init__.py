@@ -1,0 +1,39 @@
+"""BVH interchange: real motion capture in as gesture takes, takes out to Blender.
+
+``bvh_to_gesture`` reads any BVH skeleton family (found by structure, not by
+names) and returns a take in H-Anim joints and axes; ``gesture_to_bvh`` writes
+a take as a plain BVH file on the H-Anim skeleton.
+"""
+
+from .convert import (
+    DEFAULT_FRAMERATE,
+    Conversion,
+    bvh_to_gesture,
+    convert_clip,
+    detect_first_frame,
+    selection_joints,
+)
+from .errors import BvhFormatError, BvhSkeletonError
+from .mapping import BodyMap, SegmentSource, detect_body
+from .reader import BvhClip, BvhJoint, parse_bvh, read_bvh
+from .rest_pose import RestAlignment, align_rest
+
+__all__ = [
+    "DEFAULT_FRAMERATE",
+    "BodyMap",
+    "BvhClip",
+    "BvhFormatError",
+    "BvhJoint",
+    "BvhSkeletonError",
+    "Conversion",
+    "RestAlignment",
+    "SegmentSource",
+    "align_rest",
+    "bvh_to_gesture",
+    "convert_clip",
+    "detect_body",
+    "detect_first_frame",
+    "parse_bvh",
+    "read_bvh",
+    "selection_joints",
+]

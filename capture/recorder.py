@@ -16,7 +16,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, TextIO
 
-from .driver import DriverTiming, Flock, FlockConfig, FlockSetup
+from .driver import Flock, FlockConfig, FlockSetup
 from .exceptions import (
     CaptureError,
     DeviceDisconnectedError,

@@ -17,6 +17,7 @@ from .errors import BvhFormatError, BvhSkeletonError
 from .mapping import BodyMap, SegmentSource, detect_body
 from .reader import BvhClip, BvhJoint, parse_bvh, read_bvh
 from .rest_pose import RestAlignment, align_rest
+from .writer import format_bvh, gesture_to_bvh
 
 __all__ = [
     "DEFAULT_FRAMERATE",
@@ -33,6 +34,8 @@ __all__ = [
     "convert_clip",
     "detect_body",
     "detect_first_frame",
+    "format_bvh",
+    "gesture_to_bvh",
     "parse_bvh",
     "read_bvh",
     "selection_joints",

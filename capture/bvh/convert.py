@@ -74,7 +74,7 @@ def selection_joints(selection: JointSelection | Sequence[str]) -> tuple[str, ..
     ``"arms"``: clavicles, shoulders, elbows, wrists. ``"upper"``: the arms
     plus spine, neck and head. ``"all"``: every joint the importer maps
     (adds ``HumanoidRoot``, the pelvis and the legs). A sequence names H-Anim
-    joints explicitly.
+    joints explicitly, in the order the take lists them.
 
     Raises:
         UnknownJointError: a name in an explicit list is not an H-Anim joint.
@@ -92,7 +92,8 @@ def selection_joints(selection: JointSelection | Sequence[str]) -> tuple[str, ..
             raise BvhSkeletonError("--joints", f"expected arms, upper or all, found "
                                    f"{selection!r}")
     else:
-        want = {canonical_joint_name(n) for n in selection}
+        names = [canonical_joint_name(n) for n in selection]
+        return tuple(dict.fromkeys(names))
     return tuple(n for n in order if n in want)
 
 
@@ -210,7 +211,8 @@ def convert_clip(clip: BvhClip, *, joints: JointSelection | Sequence[str] = "arm
     world = segment_orientations(clip, body, alignment, a, frames)
     local = local_joint_rotations(body, world)
     wanted = selection_joints(joints)
-    cols = [i for i, s in enumerate(body.sources) if s.hanim in wanted]
+    where = {s.hanim: i for i, s in enumerate(body.sources)}
+    cols = [where[n] for n in wanted if n in where]
     if not cols:
         raise BvhSkeletonError(clip.path, f"expected some of the selected joints "
                                f"({', '.join(wanted)}) in the clip, found none of them; "

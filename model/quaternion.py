@@ -107,8 +107,8 @@ def angle(q: npt.ArrayLike) -> np.ndarray:
 
 def angle_between(a: npt.ArrayLike, b: npt.ArrayLike) -> np.ndarray:
     """Angle [rad] of the rotation taking a to b, in [0, pi]; q and -q are equal."""
-    dot = np.abs(np.sum(as_quaternions(a) * as_quaternions(b), axis=-1))
-    return 2.0 * np.arccos(np.clip(dot, 0.0, 1.0))
+    # The angle of conj(a) * b, by atan2 (exact near 0, where arccos of the dot is not).
+    return angle(multiply(conjugate(a), b))
 
 
 def matrix(q: npt.ArrayLike) -> np.ndarray:

@@ -94,14 +94,14 @@ def spike_excursions(q: np.ndarray, max_frames: int, ratio: float) -> np.ndarray
         chord = quat.angle_between(q[b], q[e])
         before = np.where(b > 0, steps[np.maximum(b - 1, 0)], 0.0)
         after = np.where(e < f - 1, steps[np.minimum(e, f - 2)], 0.0)
-        excursion = np.zeros(b.size)
-        for k in range(1, length + 1):
-            ref = quat.slerp(q[b], q[e], np.full(b.size, k / (length + 1)))
-            excursion = np.maximum(excursion, quat.angle_between(q[b + k], ref))
+        dev = np.stack([quat.angle_between(
+            q[b + k], quat.slerp(q[b], q[e], np.full(b.size, k / (length + 1))))
+            for k in range(1, length + 1)])  # (length, windows)
+        excursion = dev.max(axis=0)
         ok = excursion >= ratio * np.maximum(chord, np.maximum(before, after))
         for k in range(1, length + 1):
             idx = b + k
-            out[idx] = np.maximum(out[idx], np.where(ok, np.degrees(excursion), 0.0))
+            out[idx] = np.maximum(out[idx], np.where(ok, np.degrees(dev[k - 1]), 0.0))
     return out
 
 

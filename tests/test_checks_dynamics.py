@@ -1,0 +1,109 @@
+"""torque and tracking: statics computed from MuJoCo's model, and fast vs slow moves."""
+
+import numpy as np
+import pytest
+
+from model.humanoid import build_humanoid
+from simulate.checks.torque import check_torques, torque_limits
+from simulate.checks.tracking import check_tracking, simulate_tracking
+from simulate.playback import play
+from simulate.settings import default_profile
+
+from .takes import min_jerk, rot, take
+
+P = default_profile()
+N = 100
+G = 9.81
+
+
+def arm_forward_static():
+    """The right arm held straight forward (90 deg of flexion) the whole take."""
+    return take({"r_shoulder": rot([-1, 0, 0], np.full(N, 90.0))})
+
+
+def static_shoulder_torque(h) -> float:
+    """m g times the horizontal lever of the arm's centre of mass, from the model."""
+    import mujoco
+
+    g = arm_forward_static()
+    d = mujoco.MjData(h.model)
+    d.qpos[:] = h.qpos(g.joints, g.rotations[:1])[0]
+    mujoco.mj_forward(h.model, d)
+    arm = h.body_id("r_upperarm")
+    mass = h.model.body_subtreemass[arm]
+    com = d.subtree_com[arm]
+    lever = np.linalg.norm((com - d.xanchor[h.model.body_jntadr[arm]])[:2])
+    return float(mass * G * lever)
+
+
+def shoulder_profile(limit):
+    return P.overridden({"torque": {"shoulder_nm": limit}}, "test")["torque"]
+
+
+def test_holding_the_arm_forward_needs_the_static_torque(humanoid):
+    g = arm_forward_static()
+    pb = play(g, humanoid)
+    a = humanoid.dof_address("r_shoulder")
+    need = static_shoulder_torque(humanoid)
+    assert 8.0 < need < 16.0  # a 3.75 kg arm, centre of mass about 0.3 m out
+    np.testing.assert_allclose(np.linalg.norm(pb.torque[:, a:a + 3], axis=1), need, rtol=1e-3)
+    over = check_torques(pb.torque, humanoid, shoulder_profile(need * 0.95))
+    (f,) = [f for f in over if f.where == "r_shoulder"]
+    assert (f.check, f.unit, f.first_frame, f.last_frame) == ("torque", "N m", 0, N - 1)
+    assert f.value == pytest.approx(need, rel=1e-3)
+    assert "for this 75 kg male avatar" in f.message
+    assert [f for f in check_torques(pb.torque, humanoid, shoulder_profile(need * 1.05))
+            if f.where == "r_shoulder"] == []
+
+
+def test_limits_scale_with_body_mass_and_sex():
+    heavy = build_humanoid(mass=150.0)
+    woman = build_humanoid(mass=75.0, sex="female")
+    base = torque_limits(build_humanoid(mass=75.0), P["torque"])
+    assert torque_limits(heavy, P["torque"])["r_shoulder"] == pytest.approx(2 * base["r_shoulder"])
+    assert torque_limits(woman, P["torque"])["r_elbow"] == pytest.approx(0.55 * base["r_elbow"])
+    assert "HumanoidRoot" not in base
+
+
+def flexion(frames: int):
+    """The right arm raised forward 90 deg in ``frames`` frames (min-jerk), then held."""
+    return take({"r_shoulder": rot([-1, 0, 0], min_jerk(N, 20, frames, 90.0))})
+
+
+def test_a_flick_no_arm_can_make_needs_too_much_torque(humanoid):
+    pb = play(flexion(4), humanoid)  # 90 deg in 80 ms
+    found = [f for f in check_torques(pb.torque, humanoid, P["torque"]) if f.where == "r_shoulder"]
+    assert found and found[0].value > 90.0 and 15 <= found[0].first_frame <= 25
+    pb = play(flexion(50), humanoid)  # 90 deg in 1 s
+    assert check_torques(pb.torque, humanoid, P["torque"]) == []
+
+
+def test_tracking_follows_a_human_move_closely(humanoid):
+    g = flexion(50)
+    pb = play(g, humanoid)
+    r = simulate_tracking(g, humanoid, pb.torque, P["tracking"], P["torque"])
+    assert r.joints == ("r_shoulder",)
+    assert r.error_deg.max() < 1.0
+    assert not r.saturated.any()
+    assert check_tracking(r, P["tracking"]) == []
+
+
+def test_tracking_falls_behind_when_the_move_needs_more_than_human_strength(humanoid):
+    g = flexion(4)
+    pb = play(g, humanoid)
+    r = simulate_tracking(g, humanoid, pb.torque, P["tracking"], P["torque"])
+    (f,) = check_tracking(r, P["tracking"])
+    assert (f.check, f.where, f.unit) == ("tracking", "r_shoulder", "deg")
+    assert f.value > 10.0 and 20 <= f.first_frame <= 26
+    assert "its muscles are at their torque limit" in f.message
+    assert r.saturated[20:30].any()
+
+
+def test_more_physics_steps_change_the_tracking_little(humanoid):
+    """The accuracy traded for speed: 4 steps per frame against 20."""
+    g = flexion(30)
+    pb = play(g, humanoid)
+    fine = P.overridden({"tracking": {"steps_per_frame": 20}}, "test")["tracking"]
+    coarse = simulate_tracking(g, humanoid, pb.torque, P["tracking"], P["torque"])
+    ref = simulate_tracking(g, humanoid, pb.torque, fine, P["torque"])
+    assert np.abs(coarse.error_deg - ref.error_deg).max() < 0.5

@@ -1,0 +1,119 @@
+"""joint_limit: built to trip it trips it, a little inside does not; MuJoCo as the oracle."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from model import quaternion as quat
+from simulate.checks.joint_limit import check_joint_limits, measures
+from simulate.settings import default_profile
+
+from .takes import plateau, rot, take
+
+S = default_profile()["joint_limit"]
+N = 100
+
+
+def limit_findings(g, where=None):
+    return [f for f in check_joint_limits(g, S) if where is None or f.where == where]
+
+
+@pytest.mark.parametrize("side", ["r", "l"])
+def test_elbow_hyperextension_trips_at_the_right_frames_and_value(side):
+    g = take({f"{side}_elbow": rot([1, 0, 0], plateau(N, 31, 70, 48.0))})
+    (f,) = limit_findings(g)
+    assert (f.check, f.severity, f.where, f.unit) == ("joint_limit", "error", f"{side}_elbow", "deg")
+    assert f.value == pytest.approx(48.0, abs=0.01) and f.limit == pytest.approx(20.0)
+    # The ramp crosses 20 deg a few frames before 31: the range covers what is beyond.
+    assert 24 <= f.first_frame <= 31 and 70 <= f.last_frame <= 77
+    assert f.message.startswith(f"{side}_elbow hyperextended 48 deg at frames ")
+    assert "(limit 10 deg, +10 margin)" in f.message
+
+
+def test_elbow_a_little_inside_the_limit_passes():
+    g = take({"r_elbow": rot([1, 0, 0], plateau(N, 31, 70, 19.0)),
+              "l_elbow": rot([-1, 0, 0], plateau(N, 31, 70, 159.0))})
+    assert limit_findings(g) == []
+    over = take({"l_elbow": rot([-1, 0, 0], plateau(N, 31, 70, 162.0))})
+    (f,) = limit_findings(over)
+    assert "flexed 162 deg" in f.message
+
+
+def test_elbow_flexion_matches_mujocos_angle_between_the_bones(humanoid, rng):
+    """The measured flexion equals the angle MuJoCo's body frames show."""
+    angles = rng.uniform(5, 140, size=20)
+    g = take({"r_elbow": rot([-1, 0, 0], angles)})
+    flex = next(m for m in measures(g, S) if m.where == "r_elbow" and m.positive == "flexed")
+    d = mujoco.MjData(humanoid.model)
+    upper, fore = humanoid.body_id("r_upperarm"), humanoid.body_id("r_forearm")
+    for i in range(20):
+        d.qpos[:] = humanoid.qpos(g.joints, g.rotations[i:i + 1])[0]
+        mujoco.mj_kinematics(humanoid.model, d)
+        a = d.xmat[upper].reshape(3, 3) @ [0, -1, 0]
+        b = d.xmat[fore].reshape(3, 3) @ [0, -1, 0]
+        assert flex.values[i] == pytest.approx(np.degrees(np.arccos(a @ b)), abs=1e-6)
+
+
+def test_shoulder_limit_depends_on_the_plane_of_elevation():
+    # Extension (backwards) 80 deg: beyond 60 + 10. Flexion (forwards) 80 deg: fine.
+    back = take({"r_shoulder": rot([1, 0, 0], plateau(N, 30, 60, 80.0))})
+    fwd = take({"r_shoulder": rot([-1, 0, 0], plateau(N, 30, 60, 80.0))})
+    (f,) = limit_findings(back)
+    assert f.where == "r_shoulder" and "elevated 80 deg" in f.message
+    assert "in the 180 deg plane of elevation" in f.message or "-180 deg plane" in f.message
+    assert limit_findings(fwd) == []
+    # Abduction to the side 170 deg is within 180: fine; on the left it mirrors.
+    assert limit_findings(take({"r_shoulder": rot([0, 0, -1], plateau(N, 30, 60, 170.0)),
+                                "l_shoulder": rot([0, 0, 1], plateau(N, 30, 60, 170.0))})) == []
+
+
+def test_shoulder_rotation_limit_depends_on_elevation():
+    # External rotation 105 deg: beyond 90 + 10 with the arm at the side...
+    side = take({"r_shoulder": rot([0, -1, 0], plateau(N, 30, 60, 105.0))})
+    (f,) = limit_findings(side)
+    assert "externally rotated 105 deg" in f.message and "at 0 deg elevation" in f.message
+    # ... but within 115 + 10 with the arm abducted 90 deg.
+    abducted = quat.multiply(rot([0, 0, -1], np.full(N, 90.0)),
+                             rot([0, -1, 0], plateau(N, 30, 60, 105.0)))
+    assert limit_findings(take({"r_shoulder": abducted})) == []
+    # Internal rotation on the left is the mirror twist.
+    (g,) = limit_findings(take({"l_shoulder": rot([0, -1, 0], plateau(N, 30, 60, 95.0))}))
+    assert "internally rotated 95 deg" in g.message
+
+
+def test_wrist_flexion_extension_and_deviation():
+    flex = take({"r_wrist": rot([0, 0, 1], plateau(N, 30, 60, 95.0))})  # towards the palm
+    (f,) = limit_findings(flex)
+    assert "r_wrist flexed 95 deg" in f.message
+    assert limit_findings(take({"r_wrist": rot([0, 0, 1], plateau(N, 30, 60, 88.0))})) == []
+    ext = take({"l_wrist": rot([0, 0, 1], plateau(N, 30, 60, 85.0))})  # left: +Z is extension
+    (e,) = limit_findings(ext)
+    assert "l_wrist extended 85 deg" in e.message
+    (u,) = limit_findings(take({"r_wrist": rot([1, 0, 0], plateau(N, 30, 60, 45.0))}))
+    assert "ulnarly deviated 45 deg" in u.message
+
+
+def test_forearm_pronation_lives_in_the_elbow():
+    (f,) = limit_findings(take({"r_elbow": rot([0, 1, 0], plateau(N, 30, 60, 110.0))}))
+    assert "r_elbow pronated 110 deg" in f.message
+    assert limit_findings(take({"r_elbow": rot([0, 1, 0], plateau(N, 30, 60, 95.0))})) == []
+
+
+def test_spine_is_checked_composed():
+    # 50 deg of flexion at each of two spine joints: 100 in all, beyond 80 + 10.
+    g = take({"vl5": rot([1, 0, 0], plateau(N, 30, 60, 50.0)),
+              "vt6": rot([1, 0, 0], plateau(N, 30, 60, 50.0))})
+    (f,) = limit_findings(g)
+    assert f.where == "vl5..vt6" and "flexed 100 deg" in f.message
+    half = take({"vl5": rot([1, 0, 0], plateau(N, 30, 60, 40.0)),
+                 "vt6": rot([1, 0, 0], plateau(N, 30, 60, 40.0))})
+    assert limit_findings(half) == []
+
+
+def test_sign_flips_change_nothing():
+    q = rot([1, 0, 0], plateau(N, 31, 70, 48.0))
+    flipped = q * np.where(np.arange(N) % 2, -1.0, 1.0)[:, None]
+    a = limit_findings(take({"r_elbow": q}))
+    b = limit_findings(take({"r_elbow": flipped}))
+    assert [(f.first_frame, f.last_frame, round(f.value, 6)) for f in a] == [
+        (f.first_frame, f.last_frame, round(f.value, 6)) for f in b]

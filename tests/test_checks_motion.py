@@ -1,0 +1,74 @@
+"""angular_velocity and spike: built to trip, a little inside, and never on sign flips."""
+
+import numpy as np
+import pytest
+
+from model import quaternion as quat
+from simulate.checks.motion import check_angular_velocity, check_spikes
+from simulate.settings import default_profile
+
+from .takes import min_jerk, rot, take
+
+P = default_profile()
+N = 80
+
+
+def spin(axis, deg_per_s, joint="r_elbow", first=30, last=40):
+    """Still, then turning at a constant speed from ``first`` to ``last``, then still."""
+    rate = np.zeros(N)
+    rate[first:last] = deg_per_s / 50.0
+    return take({joint: rot(axis, np.cumsum(rate))})
+
+
+def test_fast_swing_trips_with_the_measured_speed():
+    (f,) = [f for f in check_angular_velocity(spin([1, 0, 0], 3000.0), P["angular_velocity"])
+            if f.severity == "error"]
+    assert f.check == "angular_velocity" and f.where == "r_elbow" and f.unit == "deg/s"
+    assert f.value == pytest.approx(3000.0, rel=0.01)
+    assert f.limit == 2500.0 and 30 <= f.first_frame <= f.last_frame <= 41
+    assert "r_elbow swings at 3000 deg/s" in f.message
+    assert check_angular_velocity(spin([1, 0, 0], 2300.0), P["angular_velocity"]) == []
+
+
+def test_twist_is_a_warning_with_its_own_ceiling():
+    found = check_angular_velocity(spin([0, -1, 0], 3500.0, "r_wrist"), P["angular_velocity"])
+    assert [(f.severity, f.where) for f in found] == [("warning", "r_wrist")]
+    assert "twists at" in found[0].message
+    assert check_angular_velocity(spin([0, -1, 0], 2800.0, "r_wrist"), P["angular_velocity"]) == []
+
+
+def smooth_take():
+    return take({"r_elbow": rot([-1, 0, 0], min_jerk(N, 10, 50, 90.0))})
+
+
+def test_a_glitch_is_a_spike_at_its_frame():
+    g = smooth_take()
+    q = g.rotations[:, 0].copy()
+    q[40] = quat.multiply(q[40], rot([0, 0, 1], 30.0))
+    (f,) = check_spikes(take({"r_elbow": q}), P["spike"])
+    assert (f.check, f.where, f.first_frame, f.last_frame) == ("spike", "r_elbow", 40, 40)
+    assert f.value == pytest.approx(30.0, abs=1.5)
+    assert "jumps 30 deg away and back at frame 40" in f.message
+    # Two frames off the path are one spike of two frames.
+    q[41] = quat.multiply(q[41], rot([0, 0, 1], 25.0))
+    (f,) = check_spikes(take({"r_elbow": q}), P["spike"])
+    assert (f.first_frame, f.last_frame) == (40, 41)
+
+
+def test_small_wobble_and_real_fast_motion_are_not_spikes():
+    g = smooth_take()
+    q = g.rotations[:, 0].copy()
+    q[40] = quat.multiply(q[40], rot([0, 0, 1], 8.0))
+    assert check_spikes(take({"r_elbow": q}), P["spike"]) == []
+    # A fast back-and-forth (a beat): 60 deg in 0.2 s and back, repeatedly.
+    t = np.arange(N) / 50.0
+    beat = take({"r_elbow": rot([-1, 0, 0], 45 + 30 * np.sin(2 * np.pi * 2.5 * t))})
+    assert check_spikes(beat, P["spike"]) == []
+
+
+def test_sign_flips_are_never_a_spike_or_a_speed():
+    g = smooth_take()
+    flipped = g.rotations[:, 0] * np.where(np.arange(N) % 3 == 1, -1.0, 1.0)[:, None]
+    t = take({"r_elbow": flipped})
+    assert check_spikes(t, P["spike"]) == []
+    assert check_angular_velocity(t, P["angular_velocity"]) == []

@@ -185,6 +185,31 @@ def local_joint_rotations(body: BodyMap, world: np.ndarray) -> np.ndarray:
     return quat.normalize(out)
 
 
+def forearm_twist_to_elbow(body: BodyMap, local: np.ndarray) -> np.ndarray:
+    """Move each wrist's twist about the forearm into the elbow, (frames, sources, 4).
+
+    H-Anim has no radioulnar joint at LOA 1 and 2: forearm rotation
+    (pronation, supination) is the elbow joint's twist, and the wrist only
+    flexes and deviates. BVH rigs put it elsewhere (CMU stores it in the hand
+    joint), so the wrist rotation ``q_w = R * s`` is split into a twist ``R``
+    about the forearm's bone and a swing ``s``; the elbow becomes
+    ``q_e * R`` and the wrist ``s``. The hand's orientation and every bone
+    direction are unchanged.
+    """
+    out = local.copy()
+    col = {s.hanim: i for i, s in enumerate(body.sources)}
+    for side in "lr":
+        e, w = col.get(f"{side}_elbow"), col.get(f"{side}_wrist")
+        if e is None or w is None or body.sources[e].hanim_bone is None:
+            continue
+        axis = np.array(body.sources[e].hanim_bone)
+        swing, angle = quat.swing_twist(quat.conjugate(local[:, w]), axis)
+        twist = quat.from_axis_angle(np.broadcast_to(axis, angle.shape + (3,)), -angle)
+        out[:, e] = quat.multiply(local[:, e], twist)
+        out[:, w] = quat.conjugate(swing)
+    return quat.normalize(out)
+
+
 def convert_clip(clip: BvhClip, *, joints: JointSelection | Sequence[str] = "arms",
                  first_frame: int | None = None, name: str | None = None,
                  parameters: Mapping[str, float] | None = None,
@@ -205,11 +230,15 @@ def convert_clip(clip: BvhClip, *, joints: JointSelection | Sequence[str] = "arm
     sample = np.unique(np.linspace(first, clip.n_frames - 1,
                                    min(60, clip.n_frames - first)).astype(int))
     tree = build_tree(clip)
+    fit = frames[::max(1, len(frames) // 600)]
     body = detect_body(clip, frames=sample)
-    alignment = align_rest(clip, body, first_frame=first, tree=tree)
+    alignment = align_rest(clip, body, first_frame=first, tree=tree,
+                           fit_frames=None if body.hanim_named else fit)
     a = facing_correction(clip, body, alignment, first)
     world = segment_orientations(clip, body, alignment, a, frames)
     local = local_joint_rotations(body, world)
+    if not body.hanim_named:
+        local = forearm_twist_to_elbow(body, local)
     wanted = selection_joints(joints)
     where = {s.hanim: i for i, s in enumerate(body.sources)}
     cols = [where[n] for n in wanted if n in where]

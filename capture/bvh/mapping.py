@@ -122,6 +122,8 @@ class BodyMap:
         hips: side -> BVH hip (thigh) joint.
         feet: side -> (ankle joint, far end of the foot), for the facing.
         notes: how sides were decided and similar remarks, for reports.
+        hanim_named: True when the joints are H-Anim joints mapped one to one
+            (the file already follows H-Anim's conventions).
     """
 
     sources: tuple[SegmentSource, ...]
@@ -132,6 +134,7 @@ class BodyMap:
     hips: dict[str, int] = field(default_factory=dict)
     feet: dict[str, tuple[int, Landmark]] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    hanim_named: bool = False
 
     @property
     def joints(self) -> tuple[str, ...]:
@@ -597,4 +600,4 @@ def _hanim_named(clip: BvhClip, tree: Tree) -> BodyMap | None:
     chest = names.index("vt1") if "vt1" in keep else (names.index("vl5") if "vl5" in keep else 0)
     pelvis = names.index("HumanoidRoot") if "HumanoidRoot" in keep else None
     return BodyMap(tuple(_ordered(sources)), pelvis, chest, tuple(up), shoulders, hips, {},
-                   ("joints named as H-Anim joints: mapped one to one",))
+                   ("joints named as H-Anim joints: mapped one to one",), hanim_named=True)

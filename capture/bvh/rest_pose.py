@@ -35,6 +35,8 @@ import numpy as np
 
 from model import quaternion as quat
 
+from model.skeleton import default_skeleton
+
 from .kinematics import global_pose
 from .mapping import BodyMap
 from .reader import BvhClip
@@ -148,9 +150,65 @@ def zero_pose_is_upright(tree: Tree, body: BodyMap) -> bool:
     return True
 
 
+_HINGES = {"shoulder": ("elbow", np.array([0.0, 0.0, 1.0])),
+           "hip": ("knee", np.array([0.0, 0.0, -1.0]))}
+#: A hinge is fitted only when the child bone leaves the parent's axis by this much [deg] ...
+HINGE_MIN_FLEXION_DEG = 20.0
+#: ... in at least this fraction of the frames ...
+HINGE_MIN_FRACTION = 0.05
+#: ... and its directions lie in a plane: in-plane variance over off-plane variance.
+HINGE_MIN_PLANARITY = 4.0
+
+
+def hinge_twist(child_dirs: np.ndarray, bone: np.ndarray, flexes_toward: np.ndarray
+                ) -> np.ndarray | None:
+    """The twist about a limb bone that puts its child's hinge plane where H-Anim has it.
+
+    Args:
+        child_dirs: shape (frames, 3), the child bone's direction in the limb
+            segment's H-Anim frame (e.g. the forearm seen from the upper arm).
+        bone: unit (3,), the limb bone in its H-Anim frame (the upper arm).
+        flexes_toward: where the child moves when the hinge flexes, in the
+            default pose (+Z for the elbow, -Z for the knee).
+
+    Returns:
+        Quaternion (4,) of the rotation about ``bone`` taking the H-Anim flexion
+        direction to the measured one, or None when the motion does not show
+        the hinge clearly (too little flexion, not planar).
+    """
+    b = bone / np.linalg.norm(bone)
+    perp = child_dirs - np.outer(child_dirs @ b, b)
+    sin = np.linalg.norm(perp, axis=1)
+    if np.mean(sin > np.sin(np.radians(HINGE_MIN_FLEXION_DEG))) < HINGE_MIN_FRACTION:
+        return None
+    c = perp.T @ perp
+    vals, vecs = np.linalg.eigh(c)
+    # Two of the eigenvectors lie in the plane normal to b; the third is b (value ~0).
+    inplane = sorted(range(3), key=lambda i: abs(vecs[:, i] @ b))[:2]
+    lo, hi = sorted(inplane, key=lambda i: vals[i])
+    if vals[hi] < HINGE_MIN_PLANARITY * max(vals[lo], 1e-12):
+        return None
+    f = vecs[:, hi]
+    if f @ perp.sum(axis=0) < 0:
+        f = -f
+    target = flexes_toward - (flexes_toward @ b) * b
+    target /= np.linalg.norm(target)
+    angle = np.arctan2(np.cross(target, f) @ b, target @ f)
+    return quat.from_axis_angle(b, angle)
+
+
 def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
-               tree: Tree | None = None) -> RestAlignment:
+               tree: Tree | None = None, fit_frames: np.ndarray | None = None
+               ) -> RestAlignment:
     """Find the reference pose and the per-segment constants ``O_s``.
+
+    Limb segments are placed in the reference hierarchically: each is the
+    smallest rotation *relative to its parent limb segment* that reproduces
+    its bone (so the elbow and wrist carry no twist in the reference). With
+    ``fit_frames``, the upper arm's and thigh's twist is then set from the
+    motion: the forearm (shin) moves in a plane, the hinge plane of the elbow
+    (knee), which is put where H-Anim has it (flexion toward +Z for the elbow,
+    -Z for the knee) when the clip shows it clearly.
 
     Args:
         clip: the clip.
@@ -158,6 +216,7 @@ def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
         first_frame: the first real frame (the reference when the rest pose
             is not an upright body).
         tree: the clip's tree, if already built.
+        fit_frames: frames used to find the elbow and knee hinges (None: no fit).
 
     Returns:
         The alignment.
@@ -172,7 +231,8 @@ def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
         low = body.pelvis if body.pelvis is not None else 0
         if low != body.chest:
             up = pos[body.chest] - pos[low]
-            up = np.eye(3)[int(np.argmax(np.abs(up)))] * np.sign(up[int(np.argmax(np.abs(up)))])
+            k = int(np.argmax(np.abs(up)))
+            up = np.eye(3)[k] * np.sign(up[k])
         left = _snap_horizontal(_left_vector(body, pos), up)
     else:
         reference = f"frame {first_frame}"
@@ -182,14 +242,36 @@ def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
     if np.linalg.norm(left - np.dot(left, up) * up) < 1e-9:
         left = np.cross(up, [0.0, 0.0, 1.0]) if abs(up[2]) < 0.9 else np.array([1.0, 0, 0])
     a_r = body_frame(up, left)
+    fit_ori = None
+    if fit_frames is not None and len(fit_frames):
+        fit_ori = global_pose(clip, fit_frames).orientations
+    sk = default_skeleton(2)
+    index = {s.hanim: k for k, s in enumerate(body.sources)}
+    w_ref: dict[str, np.ndarray] = {}
     offsets = np.zeros((len(body.sources), 4))
     for k, s in enumerate(body.sources):
+        parent = next((a for a in reversed(sk.chain(s.hanim)[:-1]) if a in index), None)
+        w_parent = w_ref[parent] if parent is not None else quat.IDENTITY
         w_r = quat.IDENTITY
         bone = s.bone_local(tree) if s.kind == "limb" else None
+        if s.kind == "limb" and bone is None:
+            w_r = w_parent  # no bone to place (a zero-length hand): neutral to its parent
         if bone is not None and s.hanim_bone is not None:
-            d_world = quat.rotate(ori[s.joint], bone)
-            d_hanim = quat.rotate(a_r, d_world)
-            w_r = smallest_rotation(np.array(s.hanim_bone), d_hanim)
-        offsets[k] = quat.multiply(quat.multiply(quat.conjugate(ori[s.joint]),
-                                                 quat.conjugate(a_r)), w_r)
+            d_hanim = quat.rotate(a_r, quat.rotate(ori[s.joint], bone))
+            seen = quat.rotate(quat.conjugate(w_parent), d_hanim)
+            w_r = quat.multiply(w_parent, smallest_rotation(np.array(s.hanim_bone), seen))
+        o = quat.multiply(quat.multiply(quat.conjugate(ori[s.joint]), quat.conjugate(a_r)), w_r)
+        base = s.hanim[2:] if s.hanim[:2] in ("l_", "r_") else ""
+        if fit_ori is not None and base in _HINGES and bone is not None:
+            child = body.source(f"{s.hanim[:2]}{_HINGES[base][0]}")
+            cbone = child.bone_local(tree) if child is not None else None
+            if cbone is not None:
+                rel = quat.multiply(quat.conjugate(fit_ori[:, s.joint]), fit_ori[:, child.joint])
+                dirs = quat.rotate(quat.conjugate(o), quat.rotate(rel, cbone))
+                t = hinge_twist(dirs, np.array(s.hanim_bone), _HINGES[base][1])
+                if t is not None:
+                    o = quat.multiply(o, t)
+                    w_r = quat.multiply(w_r, t)
+        w_ref[s.hanim] = w_r
+        offsets[k] = o
     return RestAlignment(reference, a_r, offsets)

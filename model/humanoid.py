@@ -20,7 +20,7 @@ carry de Leva inertias, the others inertias of their shape.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -277,7 +277,7 @@ class Humanoid:
 
 def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MASS,
                    sex: Sex = "male", joint_damping: float = 0.5,
-                   actuator_limits: Mapping[str, float] | None = None) -> Humanoid:
+                   moving: Collection[str] | None = None, collisions: bool = True) -> Humanoid:
     """Build and compile the humanoid.
 
     Args:
@@ -285,9 +285,11 @@ def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MA
         mass: total body mass [kg], > 0.
         sex: de Leva table for the mass distribution.
         joint_damping: passive damping of every joint [N m s / rad] (for simulation).
-        actuator_limits: per joint name, a peak torque [N m]: adds three motors
-            (about the body x, y, z axes) on that joint, clamped at +-limit. Used
-            by the tracking check; omit for a purely kinematic model.
+        moving: the joints that get a ball joint (default: all); the others are
+            rigid, and the bodies they leave without a joint are fused into
+            their parents (``fusestatic``): a small model for simulation.
+        collisions: add the self-collision exclusions (off for simulations
+            that run without contacts, where they would stop the fusing).
 
     Returns:
         The humanoid, with its spec and compiled model.
@@ -295,6 +297,7 @@ def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MA
     if not mass > 0:
         raise ValueError(f"mass must be > 0 kg, got {mass}")
     sk = skeleton or default_skeleton(2)
+    keep = None if moving is None else {sk.canonical(j) for j in moving}
     fractions = segment_mass_fractions(sex, sk)
     spec = mujoco.MjSpec()
     spec.modelname = "gesturelab_hanim"
@@ -332,9 +335,10 @@ def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MA
             body = bodies[parent.segment].add_body(
                 name=jt.segment, pos=(centre - np.array(parent.center)).tolist())
         bodies[jt.segment] = body
-        body.add_joint(name=jt.name, type=mujoco.mjtJoint.mjJNT_BALL, damping=joint_damping,
-                       armature=0.005)
-        joints.append(jt.name)
+        if keep is None or jt.name in keep:
+            body.add_joint(name=jt.name, type=mujoco.mjtJoint.mjJNT_BALL, damping=joint_damping,
+                           armature=0.005)
+            joints.append(jt.name)
         m = fractions[jt.segment] * mass
         shapes = segment_geoms(sk, jt.segment)
         rgba = SKIN if ("carpal" in jt.segment or jt.segment in ("skull", "c2", "c4")
@@ -357,16 +361,11 @@ def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MA
             body.mass = max(m, 1e-4)
             body.ipos = [0.0, 0.0, 0.0]
             body.inertia = [1e-7, 1e-7, 1e-7]
-    for a, b in sorted(_exclusions(sk)):
-        spec.add_exclude(bodyname1=a, bodyname2=b)
-    if actuator_limits:
-        for name, limit in actuator_limits.items():
-            canon = sk.canonical(name)
-            for axis, gear in zip("xyz", np.eye(3), strict=True):
-                spec.add_actuator(name=f"{canon}_{axis}", target=canon,
-                                  trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                                  gear=list(gear) + [0, 0, 0], ctrllimited=True,
-                                  ctrlrange=[-limit, limit])
+    if collisions:
+        for a, b in sorted(_exclusions(sk)):
+            spec.add_exclude(bodyname1=a, bodyname2=b)
+    if moving is not None:
+        spec.compiler.fusestatic = True
     model = spec.compile()
     return Humanoid(sk, float(mass), sex, spec, model, tuple(joints))
 

@@ -126,13 +126,41 @@ def matrix(q: npt.ArrayLike) -> np.ndarray:
 
 
 def from_matrix(m: npt.ArrayLike) -> np.ndarray:
-    """Unit quaternions (..., 4), w >= 0, from rotation matrices (..., 3, 3)."""
-    m = np.asarray(m, dtype=np.float64)
-    from scipy.spatial.transform import Rotation
+    """Unit quaternions (..., 4), w >= 0, from rotation matrices (..., 3, 3).
 
+    Shepperd's method: the largest of w, x, y, z is found first and the others
+    follow from it, which stays accurate for every rotation.
+    """
+    m = np.asarray(m, dtype=np.float64)
     flat = m.reshape(-1, 3, 3)
-    xyzw = Rotation.from_matrix(flat).as_quat()
-    q = np.concatenate([xyzw[:, 3:], xyzw[:, :3]], axis=-1)
+    tr = np.trace(flat, axis1=1, axis2=2)
+    diag = np.diagonal(flat, axis1=1, axis2=2)
+    cand = np.stack([tr, diag[:, 0], diag[:, 1], diag[:, 2]], axis=1)
+    pick = np.argmax(cand, axis=1)
+    q = np.empty((flat.shape[0], 4))
+    r = flat
+    for k in range(4):
+        sel = pick == k
+        if not np.any(sel):
+            continue
+        a = r[sel]
+        if k == 0:
+            s = 2.0 * np.sqrt(1.0 + tr[sel])
+            q[sel] = np.stack([0.25 * s, (a[:, 2, 1] - a[:, 1, 2]) / s,
+                               (a[:, 0, 2] - a[:, 2, 0]) / s, (a[:, 1, 0] - a[:, 0, 1]) / s], 1)
+        elif k == 1:
+            s = 2.0 * np.sqrt(1.0 + a[:, 0, 0] - a[:, 1, 1] - a[:, 2, 2])
+            q[sel] = np.stack([(a[:, 2, 1] - a[:, 1, 2]) / s, 0.25 * s,
+                               (a[:, 0, 1] + a[:, 1, 0]) / s, (a[:, 0, 2] + a[:, 2, 0]) / s], 1)
+        elif k == 2:
+            s = 2.0 * np.sqrt(1.0 + a[:, 1, 1] - a[:, 0, 0] - a[:, 2, 2])
+            q[sel] = np.stack([(a[:, 0, 2] - a[:, 2, 0]) / s, (a[:, 0, 1] + a[:, 1, 0]) / s,
+                               0.25 * s, (a[:, 1, 2] + a[:, 2, 1]) / s], 1)
+        else:
+            s = 2.0 * np.sqrt(1.0 + a[:, 2, 2] - a[:, 0, 0] - a[:, 1, 1])
+            q[sel] = np.stack([(a[:, 1, 0] - a[:, 0, 1]) / s, (a[:, 0, 2] + a[:, 2, 0]) / s,
+                               (a[:, 1, 2] + a[:, 2, 1]) / s, 0.25 * s], 1)
+    q = normalize(q)
     q = np.where(q[:, :1] < 0.0, -q, q)
     return q.reshape(m.shape[:-2] + (4,))
 

@@ -40,8 +40,16 @@ def _add_validate_arguments(p: argparse.ArgumentParser) -> None:
     add_validate_arguments(p)
 
 
-def get_argument_parser() -> argparse.ArgumentParser:
-    """The ``gesturelab`` parser with all its subcommands."""
+_CORE = ("validate", "info", "model")
+
+
+def get_argument_parser(optional: bool = True) -> argparse.ArgumentParser:
+    """The ``gesturelab`` parser with its subcommands.
+
+    Args:
+        optional: include the subcommands of other packages (capture, ...);
+            `validate` leaves them out to start faster.
+    """
     parser = _Parser(prog="gesturelab", description="Physics validation for avatar gesture "
                      "libraries (H-Anim joint quaternions on a MuJoCo humanoid).")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -64,8 +72,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
     m.add_argument("--loa", type=int, choices=(1, 2), default=2,
                    help="H-Anim level of articulation (default 2)")
 
-    for name, adder in _optional_subcommands():
-        adder(sub)
+    if optional:
+        for _name, adder in _optional_subcommands():
+            adder(sub)
     return parser
 
 
@@ -83,7 +92,8 @@ def _optional_subcommands():
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``gesturelab``; returns the exit code."""
-    parser = get_argument_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = get_argument_parser(optional=not (argv and argv[0] in _CORE))
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help(sys.stderr)

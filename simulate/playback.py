@@ -14,11 +14,12 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from scipy.signal import savgol_filter
 
 from model import quaternion as quat
 from model.gesture import Gesture
 from model.humanoid import Humanoid
+
+from .smoothing import savgol
 
 _CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 
@@ -85,12 +86,12 @@ def joint_velocities(qpos: np.ndarray, n_joints: int, dt: float, window_s: float
     win = int(round(window_s / dt)) | 1
     win = min(win, (f - 1) if (f - 1) % 2 else f - 2)
     if win > order + 1:
-        mid = savgol_filter(mid, win, order, axis=0, mode="interp")
+        mid = savgol(mid, win, order, axis=0)
     vel = np.empty((f, 3 * n_joints))
     vel[1:-1] = 0.5 * (mid[1:] + mid[:-1])
     vel[0], vel[-1] = mid[0], mid[-1]
     if win > order + 1 and f > win:
-        acc = savgol_filter(vel, win, order, deriv=1, delta=dt, axis=0, mode="interp")
+        acc = savgol(vel, win, order, deriv=1, delta=dt, axis=0)
     else:
         acc = np.gradient(vel, dt, axis=0)
     return vel, acc

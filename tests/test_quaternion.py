@@ -94,3 +94,13 @@ def test_angular_velocity_of_constant_spin():
 def test_rejects_wrong_shape():
     with pytest.raises(ValueError, match=r"Expected quaternions with shape \(\.\.\., 4\)"):
         quat.normalize([1.0, 0.0, 0.0])
+
+
+def test_from_matrix_matches_mujoco_for_awkward_rotations(rng):
+    qs = [quat.from_axis_angle([1, 0, 0], np.pi), quat.from_axis_angle([0, 1, 0], np.pi - 1e-9),
+          quat.from_axis_angle([0.2, 0.3, -0.9], 3.0), np.array([1.0, 0, 0, 0])]
+    qs += list(random_quaternions(rng, (50,)))
+    for q in qs:
+        m = np.zeros(9)
+        mujoco.mju_quat2Mat(m, q)
+        assert_quaternions_close(quat.from_matrix(m.reshape(3, 3)), q, atol=1e-9)

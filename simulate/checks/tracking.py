@@ -27,7 +27,7 @@ import numpy as np
 
 from model import quaternion as quat
 from model.gesture import Gesture, sample_rotations
-from model.humanoid import Humanoid
+from model.humanoid import Humanoid, build_humanoid
 
 from ..findings import Finding
 from .ranges import findings_over, span
@@ -55,22 +55,15 @@ def tracking_model(humanoid: Humanoid, joints: tuple[str, ...], limits: Mapping[
                    damping: Mapping[str, float], timestep: float) -> mujoco.MjModel:
     """The humanoid with only ``joints`` free and a torque-limited motor per dof.
 
-    The other joints are deleted and the bodies they leave rigid fused into
+    The other joints are left out and the bodies they leave rigid fused into
     their parents (``fusestatic``), so a one-arm take simulates four bodies,
     not seventy. Each motor's force is ``ctrl - damping * velocity``, clamped
     at the joint's human limit: the damping part of the joint impedance acts
     at every physics step inside MuJoCo.
     """
-    spec = humanoid.spec.copy()
-    keep = set(joints)
-    for j in list(spec.joints):
-        if j.name not in keep:
-            spec.delete(j)
-    for ex in list(spec.excludes):  # contacts are off; excludes would stop the fusing
-        spec.delete(ex)
-    for cam in list(spec.cameras):
-        spec.delete(cam)
-    spec.compiler.fusestatic = True
+    small = build_humanoid(humanoid.skeleton, mass=humanoid.mass, sex=humanoid.sex,
+                           moving=joints, collisions=False)
+    spec = small.spec
     for name in joints:
         for axis, gear in zip("xyz", np.eye(3), strict=True):
             spec.add_actuator(name=f"{name}_{axis}", target=name,

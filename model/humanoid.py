@@ -161,11 +161,14 @@ def _exclusions(skeleton: Skeleton) -> set[tuple[str, str]]:
         p = skeleton.parent(jt.name)
         parent_seg[jt.segment] = None if p is None else p.segment
 
-    def ancestors(s: str) -> list[str]:
-        out = []
+    def ancestors(s: str) -> dict[str, int]:
+        """Each ancestor segment (and ``s`` itself) with its distance from ``s``."""
+        out = {s: 0}
+        k = 0
         while parent_seg[s] is not None:
             s = parent_seg[s]
-            out.append(s)
+            k += 1
+            out[s] = k
         return out
 
     axial = {"sacrum", "pelvis", "l5", "l3", "l1", "t10", "t6", "t1", "c4", "c2", "skull",
@@ -173,14 +176,12 @@ def _exclusions(skeleton: Skeleton) -> set[tuple[str, str]]:
     pairs = set()
     anc = {s: ancestors(s) for s in segs}
     for a in segs:
+        up_a = anc[a]
         for b in segs:
             if a >= b:
                 continue
-            # Tree distance through the lowest common ancestor.
-            chain_a = [a] + anc[a]
-            chain_b = [b] + anc[b]
-            common = next(x for x in chain_a if x in chain_b)
-            dist = chain_a.index(common) + chain_b.index(common)
+            # Tree distance through the lowest common ancestor: b's first ancestor in a's chain.
+            dist = next(da + db for x, db in anc[b].items() if (da := up_a.get(x)) is not None)
             same_hand = (_side(a) == _side(b) != "" and
                          all("carpal" in s or s.endswith("_hand") for s in (a, b)))
             if dist <= 2 or (a in axial and b in axial) or same_hand:

@@ -5,13 +5,11 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor
 
 from model.exceptions import GestureLabError
 
 from .io import write_text_atomic
 from .library import discover
-from .output import github_annotations, to_json, to_junit
 from .report import EXIT_BAD_INPUT, TakeReport, exit_code, format_summary, format_take
 from .settings import Profile, profile_for
 from .validation import read_take_report, validate_file
@@ -81,10 +79,14 @@ def run_validate(args: argparse.Namespace) -> int:
         prof = profiles[root]
         tasks.append((f, prof.to_dict(), prof.sources, order))
     if args.jobs > 1 and len(tasks) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
         with ProcessPoolExecutor(max_workers=min(args.jobs, len(tasks), os.cpu_count() or 1)) as ex:
             reports = list(ex.map(_validate_one, tasks))
     else:
         reports = [_validate_one(t) for t in tasks]
+    if args.format == "github" or args.json or args.junit:
+        from .output import github_annotations, to_json, to_junit
     if args.format == "github":
         sys.stdout.write(github_annotations(reports))
     else:

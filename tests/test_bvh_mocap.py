@@ -126,7 +126,7 @@ def test_arm_bone_directions_follow_the_clip(path, humanoid, record_property):
     frames = np.unique(np.linspace(0, n - 1, min(n, MAX_FK_FRAMES)).astype(int))
     worst, yaw = worst_bone_angle(humanoid, clip, conv, frames)
     record_property("worst_bone_angle_deg", round(worst, 4))
-    print(f"{path.name}: worst arm bone angle {worst:.4f} deg over {len(frames)} frames "
+    print(f"{path.name}: worst arm bone angle {worst:.2e} deg over {len(frames)} frames "
           f"(facing turned {yaw:.1f} deg)")
     assert worst < TOLERANCE_DEG
 
@@ -164,3 +164,20 @@ def test_families_map_their_clavicles_by_structure():
     assert names["cmu_daz"]["r_shoulder"] == "rShldr"
     assert names["cmu_daz"]["r_wrist"] == "rHand"
     assert names["cmu_daz"]["l_shoulder"] == "lShldr"
+
+
+@needs_clips
+@pytest.mark.parametrize("path", CLIPS[::2], ids=[p.name for p in CLIPS[::2]])
+def test_50_hz_take_matches_the_clip_where_their_frames_coincide(path, humanoid):
+    """Resampled frames at instants that are also clip frames (every 5th at 30/120 fps)."""
+    clip = read_bvh(path)
+    native = convert_clip(clip, joints="all", framerate=None)
+    at50 = convert_clip(clip, joints="all")
+    ratio = clip.framerate / 50.0
+    k = np.arange(0, at50.gesture.n_frames, 5)
+    k = k[np.abs(k * ratio - np.round(k * ratio)) < 1e-6][:60]
+    clip_frames = np.round(k * ratio).astype(int)
+    keep = clip_frames < native.gesture.n_frames
+    a = avatar_bone_directions(humanoid, at50.gesture, k[keep])
+    b = avatar_bone_directions(humanoid, native.gesture, clip_frames[keep])
+    assert angles_deg(a, b).max() < 1e-3

@@ -248,12 +248,13 @@ def convert_clip(clip: BvhClip, *, joints: JointSelection | Sequence[str] = "arm
                                f"it maps {', '.join(body.joints)}")
     names = tuple(body.sources[i].hanim for i in cols)
     take_name = name if name is not None else Path(clip.path).stem or "bvh"
-    g = make_gesture(take_name, dict(parameters or {}), clip.framerate, names,
+    rate = clip.framerate
+    if framerate is not None and abs(float(framerate) - rate) <= 1e-6 * rate:
+        rate = float(framerate)  # the same rate, printed with few digits (1/30 s)
+    g = make_gesture(take_name, dict(parameters or {}), rate, names,
                      quat.align_hemisphere(local[:, cols], axis=0))
-    if framerate is not None and abs(float(framerate) - clip.framerate) > 1e-9 * framerate:
+    if framerate is not None and rate != float(framerate):
         g = g.resample(float(framerate))
-    elif framerate is not None:
-        g = g.replace(framerate=float(framerate))
     return Conversion(g, clip, body, alignment, first, a)
 
 

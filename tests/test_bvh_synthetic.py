@@ -24,7 +24,7 @@ from model import quaternion as quat
 from model.gesture import make_gesture
 from model.skeleton import default_skeleton
 
-from .test_bvh_mocap import ARM_BONES, angles_deg, avatar_bone_directions, best_yaw
+from .test_bvh_mocap import angles_deg, avatar_bone_directions, best_yaw
 
 FPS = 60.0
 FRAMES = 150

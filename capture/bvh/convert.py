@@ -161,7 +161,8 @@ def facing_correction(clip: BvhClip, body: BodyMap, alignment: RestAlignment,
     """``A``: the reference's world-to-H-Anim rotation, turned so the body faces +Z at the start."""
     a_r = alignment.hanim_from_world
     w0 = segment_orientations(clip, body, alignment, a_r, np.array([first_frame]))[0]
-    k = 0  # the first source is the lowest trunk segment (HumanoidRoot where mapped)
+    # The lowest trunk segment (HumanoidRoot where mapped) carries the facing.
+    k = next((i for i, s in enumerate(body.sources) if s.kind == "trunk"), 0)
     fwd = quat.rotate(w0[k], [0.0, 0.0, 1.0])
     if np.hypot(fwd[0], fwd[2]) < 0.2:
         left = quat.rotate(w0[k], [1.0, 0.0, 0.0])
@@ -172,7 +173,15 @@ def facing_correction(clip: BvhClip, body: BodyMap, alignment: RestAlignment,
 
 
 def local_joint_rotations(body: BodyMap, world: np.ndarray) -> np.ndarray:
-    """Each mapped joint's rotation relative to its nearest mapped ancestor, (frames, sources, 4)."""
+    """Each mapped joint's rotation relative to its nearest mapped ancestor.
+
+    Args:
+        body: the mapping.
+        world: shape (frames, sources, 4), segment orientations in H-Anim axes.
+
+    Returns:
+        shape (frames, sources, 4), unit quaternions (w, x, y, z).
+    """
     sk = default_skeleton(2)
     col = {s.hanim: i for i, s in enumerate(body.sources)}
     out = np.empty_like(world)

@@ -398,7 +398,6 @@ def _structural(clip: BvhClip, tree: Tree, frames: np.ndarray) -> BodyMap:
             picks = {int(s): TRUNK[int(i)] for s, i in zip(sel, idx, strict=True)}
         for s, name in sorted(picks.items()):
             sources.append(SegmentSource(name, above[s], "trunk"))
-    chest_name = sources[-1].hanim
 
     # Arms and head at the chest.
     toward_pelvis = _toward(tree, chest, pelvis if pelvis is not None else base)
@@ -508,7 +507,6 @@ def _structural(clip: BvhClip, tree: Tree, frames: np.ndarray) -> BodyMap:
         else:
             sources.append(SegmentSource(f"{s}_ankle", r["ankle"], "limb", lm,
                                          _hanim_dir(f"{s}_ankle", _toe_tip(s)), rigid))
-    del chest_name
     shoulders = {a.side: a.roles["shoulder"] for a in arms}
     hips = {g.side: g.roles["hip"] for g in legs}
     feet_map = {g.side: (g.roles["ankle"], g.distal["ankle"][0]) for g in legs

@@ -69,7 +69,6 @@ def format_bvh(gesture: Gesture, skeleton: Skeleton | None = None) -> str:
                                f"{', '.join(missing)} (not modelled; cannot be written)")
     keep = closed_joint_set(gesture.joints, sk)
     red = reduced_skeleton(keep, sk)
-    names = red.names
     col = {sk.canonical(j): i for i, j in enumerate(gesture.joints)}
     kids: dict[str | None, list[str]] = {}
     for j in red.joints:
@@ -128,7 +127,6 @@ def format_bvh(gesture: Gesture, skeleton: Skeleton | None = None) -> str:
     lines.append(f"Frame Time: {1.0 / gesture.framerate:.9g}")
     for row in table:
         lines.append(" ".join(_fmt(v) for v in row))
-    del names
     return "\n".join(lines) + "\n"
 
 

@@ -71,6 +71,8 @@ def get_argument_parser(optional: bool = True) -> argparse.ArgumentParser:
                    help="mass distribution table (de Leva)")
     m.add_argument("--loa", type=int, choices=(1, 2), default=2,
                    help="H-Anim level of articulation (default 2)")
+    m.add_argument("--profile", metavar="BODY", help="body profile (TOML: stature, mass, sex, "
+                   "[segments]) or a bundled name (long_limbs, performer_female, hanim_default)")
 
     if optional:
         for _name, adder in _optional_subcommands():

@@ -6,6 +6,7 @@ import argparse
 import os
 import sys
 
+from model.body import read_body_profile
 from model.exceptions import GestureLabError
 
 from .io import write_text_atomic
@@ -40,11 +41,16 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
                    help="stdout format: text (default) or GitHub workflow annotations")
     p.add_argument("--jobs", type=_jobs, default=1, metavar="N",
                    help="validate in N parallel processes (default 1)")
+    p.add_argument("--performer", metavar="BODY", help="body profile (TOML, or a bundled name) "
+                   "of the person recorded: adds the limb_length check")
+    p.add_argument("--avatar", metavar="BODY", help="body profile of the avatar that performs "
+                   "(default: the settings' [avatar]); adds the limb_length check")
 
 
-def _validate_one(args: tuple[str, dict, tuple[str, ...], str]) -> TakeReport:
-    path, values, sources, order = args
-    return validate_file(path, Profile.from_dict(values, sources), order=order)  # type: ignore
+def _validate_one(args: tuple) -> TakeReport:
+    path, values, sources, order, performer, avatar = args
+    return validate_file(path, Profile.from_dict(values, sources), order=order,  # type: ignore
+                         performer=performer, avatar=avatar)
 
 
 def run_info(args: argparse.Namespace) -> int:
@@ -70,6 +76,9 @@ def run_validate(args: argparse.Namespace) -> int:
     order = "xyzw" if args.xyzw else "wxyz"
     for path, why in found.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
+    for body in (args.performer, args.avatar):
+        if body is not None:
+            read_body_profile(body)  # a bad body profile is one error, before any work
     # Settings per library root: the default, the library's gesturelab.toml, --profile.
     profiles: dict[str, Profile] = {}
     tasks = []
@@ -77,7 +86,7 @@ def run_validate(args: argparse.Namespace) -> int:
         if root not in profiles:
             profiles[root] = profile_for(root, args.profile)
         prof = profiles[root]
-        tasks.append((f, prof.to_dict(), prof.sources, order))
+        tasks.append((f, prof.to_dict(), prof.sources, order, args.performer, args.avatar))
     if args.jobs > 1 and len(tasks) > 1:
         from concurrent.futures import ProcessPoolExecutor
 

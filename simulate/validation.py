@@ -10,17 +10,19 @@ simulation, which reuses the playback's torques as its feed-forward.
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import replace
 
 from model.exceptions import GestureLabError, GstFormatError
 from model.gesture import Gesture
 from model.gst import QuaternionOrder, read_gst
+from model.body import read_body_profile
 from model.humanoid import Humanoid, build_humanoid
 from model.skeleton import UNMODELLED_HANIM_JOINTS, default_skeleton
 
 from .checks.contacts import check_ground, check_self_collision
 from .checks.joint_limit import check_joint_limits
+from .checks.limb_length import check_limb_length
 from .checks.motion import check_angular_velocity, check_spikes
 from .checks.torque import check_torques
 from .checks.tracking import check_tracking, simulate_tracking
@@ -43,8 +45,17 @@ def avatar_humanoid(mass: float, sex: str, stature: float) -> Humanoid:
     return build_humanoid(sk, mass=mass, sex=sex)  # type: ignore[arg-type]
 
 
-def humanoid_for(profile: Profile) -> Humanoid:
-    """The humanoid of a profile's ``[avatar]`` section."""
+@functools.lru_cache(maxsize=8)
+def body_humanoid(path: str) -> Humanoid:
+    """The humanoid of a body profile file (or bundled name), built once per process."""
+    body = read_body_profile(path)
+    return build_humanoid(body.skeleton(), mass=body.mass, sex=body.sex)  # type: ignore[arg-type]
+
+
+def humanoid_for(profile: Profile, avatar: str | None = None) -> Humanoid:
+    """The avatar's humanoid: a body profile when given, else the profile's ``[avatar]``."""
+    if avatar is not None:
+        return body_humanoid(avatar)
     a = profile["avatar"]
     return avatar_humanoid(float(a["mass_kg"]), str(a["sex"]), float(a["stature_m"]))
 
@@ -92,9 +103,6 @@ def unmodelled_notes(g: Gesture, humanoid: Humanoid) -> list[str]:
             f"(LOA {humanoid.skeleton.loa}{'; LOA 3-4 joints' if beyond else ''}): not checked"]
 
 
-Reader = Callable[[str], tuple[Gesture, dict]]
-
-
 def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
                      ) -> tuple[TakeReport, Gesture | None]:
     """Read ``path`` into a report with no findings yet (or the reason it cannot be read)."""
@@ -116,13 +124,25 @@ def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
 
 
 def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",
-                  checks: Sequence[str] = TAKE_CHECKS) -> TakeReport:
-    """Read and check one take file."""
+                  checks: Sequence[str] = TAKE_CHECKS, performer: str | None = None,
+                  avatar: str | None = None) -> TakeReport:
+    """Read and check one take file.
+
+    Args:
+        performer, avatar: body profiles (paths or bundled names). The take's
+            checks run on the avatar; with either given, ``limb_length``
+            compares the take on the performer's body and on the avatar's (the
+            one not given is the profile's ``[avatar]`` body).
+    """
     report, g = read_take_report(path, order=order)
     if g is None:
         return report
-    humanoid = humanoid_for(profile)
+    humanoid = humanoid_for(profile, avatar)
     findings = check_gesture(g, humanoid, profile, checks)
+    if performer is not None or avatar is not None:
+        findings = sorted(findings + check_limb_length(g, humanoid_for(profile, performer),
+                                                       humanoid, profile["limb_length"]),
+                          key=Finding.sort_key)
     notes = report.notes + tuple(unmodelled_notes(g, humanoid))
     return replace(report, findings=tuple(findings), notes=notes,
                    profile_sources=profile.sources)

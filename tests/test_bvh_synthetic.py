@@ -11,16 +11,20 @@ along its joint's local X with a random roll (as Bandai Namco files do).
 
 from __future__ import annotations
 
+import functools
 import itertools
 import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from capture.bvh import convert_clip, parse_bvh
 from capture.bvh.rest_pose import smallest_rotation
 from model import quaternion as quat
+from model.exceptions import GestureLabError
 from model.gesture import make_gesture
 from model.skeleton import default_skeleton
 
@@ -266,3 +270,52 @@ def test_bones_along_local_x_with_random_roll(humanoid):
                         first_frame=1)
     assert conv.alignment.reference == "frame 1", "a zero pose that is no body is not used"
     _check_arms_follow(humanoid, conv, take, 0.5, lead_in=0)
+
+
+@functools.cache
+def _ghost(seed: int):
+    return parse_bvh(synthetic_bvh(np.random.default_rng(seed))[0], "ghost.bvh")
+
+
+def _without(clip, drop: set[int]) -> str:
+    """BVH text of ``clip`` without the subtrees of the joints in ``drop``."""
+    gone: set[int] = set()
+    for i, j in enumerate(clip.joints):
+        if i in drop and i != 0 or (j.parent is not None and j.parent in gone):
+            gone.add(i)
+    lines = ["HIERARCHY"]
+    cols: list[int] = []
+
+    def emit(i: int, depth: int) -> None:
+        j = clip.joints[i]
+        ind = " " * depth
+        lines.append(f"{ind}{'ROOT' if j.parent is None else 'JOINT'} {j.name}")
+        lines.append(f"{ind}{{")
+        lines.append(f"{ind} OFFSET {' '.join(repr(v) for v in j.offset)}")
+        lines.append(f"{ind} CHANNELS {len(j.channels)} {' '.join(j.channels)}")
+        cols.extend(range(j.first_channel, j.first_channel + len(j.channels)))
+        kids = [k for k in clip.children(i) if k not in gone]
+        for k in kids:
+            emit(k, depth + 1)
+        if not kids:
+            lines.extend([f"{ind} End Site", f"{ind} {{", f"{ind}  OFFSET 0 1 0", f"{ind} }}"])
+        lines.append(f"{ind}}}")
+
+    emit(0, 0)
+    lines += ["MOTION", f"Frames: {clip.n_frames}", f"Frame Time: {clip.frame_time!r}"]
+    lines += [" ".join(repr(v) for v in row) for row in clip.motion[:, cols]]
+    return "\n".join(lines) + "\n"
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sets(st.integers(1, 60), max_size=3), st.integers(0, 2))
+def test_skeletons_missing_parts_convert_or_raise_a_domain_error(drop, seed):
+    """Random limbs, fingers or spine parts removed: a take, or a GestureLabError."""
+    clip = _ghost(seed)
+    drop = {d % len(clip.joints) for d in drop}
+    text = _without(clip, drop)
+    try:
+        g = convert_clip(parse_bvh(text, "damaged.bvh"), joints="all").gesture
+    except GestureLabError:
+        return
+    assert np.all(np.isfinite(g.rotations))

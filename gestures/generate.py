@@ -21,6 +21,10 @@ The gestures:
 - ``point``: the right arm points forward with the index finger, the other
   fingers curled.
 - ``beat``: a two-handed beat, both forearms forward, three downward strokes.
+- ``cross``: both forearms brought across the chest and lowered, four takes
+  (``speed`` and ``height``, 0 and 1): the right forearm under the left at
+  height 0, over it at height 1. Every take passes; blends in between do not
+  (the forearms meet), the sample of a failing blend space.
 """
 
 from __future__ import annotations
@@ -172,6 +176,25 @@ def beat(seed: int):
     return animate(keys, durations)
 
 
+def cross(speed: float, height: float, seed: int):
+    """cross: both forearms brought across in front of the chest, held, and lowered.
+
+    Built for blend-space validation: the right forearm crosses *under* the
+    left one when ``height`` is 0 and *over* it when ``height`` is 1, so each
+    take is clean, but blends in between bring the right forearm up through
+    the left one (a self-collision region in the middle of the space).
+    """
+    r_flex = 15.0 + 55.0 * height       # right shoulder flexion: under (15) or over (70)
+    turn_in = 45.0                      # humeral internal rotation: forearms across the body
+    crossed = {"r_shoulder": compose(rot(-X, r_flex), rot(Y, turn_in)), "r_elbow": rot(-X, 90.0),
+               "l_shoulder": compose(rot(-X, 40.0), rot(-Y, turn_in)), "l_elbow": rot(-X, 90.0)}
+    rest = {j: REST for j in crossed}
+    scale = 1.0 - 0.45 * speed
+    keys = [rest, rest, crossed, crossed, rest, rest]
+    durations = [d * scale for d in (0.4, 1.1, 0.6, 1.1, 0.4)]
+    return animate(keys, durations)
+
+
 def write(name: str, params: dict, joints, rotations, path: Path, seed: int) -> None:
     g = make_gesture(name, params, FRAMERATE, joints, jitter(rotations, seed))
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -189,6 +212,11 @@ def main(out: Path = ROOT) -> None:
     for name, fn, seed in (("wave", wave, 1), ("point", point, 2), ("beat", beat, 3)):
         joints, r = fn(seed)
         write(name, {}, joints, r, out / name / f"{name}.gst", seed)
+    for i, (sp, ht, label) in enumerate(((0, 0, "slow_under"), (0, 1, "slow_over"),
+                                         (1, 0, "fast_under"), (1, 1, "fast_over"))):
+        joints, r = cross(sp, ht, seed=40 + i)
+        write("cross", {"speed": sp, "height": ht}, joints, r,
+              out / "cross" / f"cross_{label}.gst", seed=40 + i)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,154 @@
+"""Blending the takes of a gesture: a new take anywhere in its parameter space.
+
+A blend at a parameter point ``p`` (verbs and adverbs, Rose, Cohen &
+Bodenheimer 1998):
+
+1. gives each take a weight ``w_i(p)`` (:mod:`.interpolate`: multilinear on a
+   full grid, radial basis functions plus a linear part otherwise);
+2. interpolates the **key times** (:mod:`.align`) and the **duration** with the
+   same weights, so that a blend between a slow and a fast take is in between
+   in length and in the timing of each phase;
+3. maps each of its frame times, segment by segment between the blended key
+   times, to the corresponding time in every take, samples each take there
+   (slerp between frames), and
+4. averages the takes' rotations joint by joint as rotations (weighted
+   Karcher mean with hemisphere alignment).
+
+At a recorded take's parameters its weight is 1: the blend is that take (to
+rounding, far below the file's 6 decimals). Weights, key times and durations
+vary continuously with the parameters, and so does the blend.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from model.gesture import Gesture, expected_frame_range, sample_rotations
+
+from ..settings import default_profile
+from .align import Alignment, align_takes
+from .consistency import check_consistency
+from .events import MotionSettings, joint_motions
+from .exceptions import BlendError, InconsistentTakesError
+from .interpolate import Weights, weighted_rotation_mean, weighted_values, weights_for
+from .space import BlendSpace, blend_space
+
+
+@dataclass(frozen=True, eq=False)
+class Blender:
+    """A gesture's takes prepared for blending (weights, events and key times computed once).
+
+    Build with :func:`blender`; call :meth:`blend` for each parameter point.
+
+    Attributes:
+        space: the takes in their parameter space.
+        weights: the interpolation weights.
+        alignment: the takes' key times.
+        framerate: frame rate of the blends [Hz] (the highest of the takes').
+    """
+
+    space: BlendSpace
+    weights: Weights = field(repr=False)
+    alignment: Alignment = field(repr=False)
+    framerate: float = 50.0
+
+    def blend(self, params: Mapping[str, float] | np.ndarray) -> Gesture:
+        """The take at ``params`` (name -> value, or a vector in the space's parameter order).
+
+        Raises:
+            ParameterError: a parameter is missing, unknown or outside the takes' range.
+        """
+        sp = self.space
+        if isinstance(params, Mapping):
+            point = sp.point(params)
+        else:
+            point = sp.point(dict(zip(sp.parameters, np.asarray(params, float), strict=True)))
+        return self._blend_at(point)
+
+    def _blend_at(self, point: np.ndarray) -> Gesture:
+        sp = self.space
+        w = self.weights.at(point)
+        live = np.flatnonzero(np.abs(w) > 1e-15)
+        fr = self.framerate
+        keys = self.alignment.key_times
+        kb = weighted_values(keys[live], w[live])
+        kb = _increasing(kb, 0.25 / fr)
+        duration_ms = float(weighted_values([sp.takes[i].duration_ms for i in live], w[live]))
+        duration_ms = round(max(duration_ms, 1000.0 / fr), 3)
+        n = max(1, int(round(duration_ms / 1000.0 * fr)))
+        lo, hi = expected_frame_range(duration_ms, fr)
+        n = min(max(n, lo), hi)
+        t = np.arange(n) * (kb[-1] / (n - 1)) if n > 1 else np.zeros(1)
+        samples = np.stack([
+            sample_rotations(sp.takes[i].rotations, sp.takes[i].times,
+                             np.interp(t, kb, keys[i])) for i in live])
+        rot = weighted_rotation_mean(samples, w[live])
+        params = {p: float(v) for p, v in zip(sp.parameters, point, strict=True)}
+        first = sp.takes[live[int(np.argmax(w[live]))]]
+        return Gesture(name=sp.name, parameters=params, framerate=fr, duration_ms=duration_ms,
+                       joints=first.joints, rotations=rot)
+
+
+def _increasing(k: np.ndarray, gap: float) -> np.ndarray:
+    """Key times made strictly increasing (negative RBF weights can fold them)."""
+    k = np.array(k, dtype=float)
+    for i in range(1, len(k)):
+        if k[i] < k[i - 1] + gap:
+            k[i] = k[i - 1] + gap
+    return k
+
+
+def blender(takes: Sequence[Gesture], labels: Sequence[str] | None = None, *,
+            consistency: Mapping | None = None, strict: bool = True) -> Blender:
+    """Prepare a gesture's takes for blending.
+
+    Args:
+        takes: the takes of one gesture (same name, parameter names and joints).
+        labels: one label per take for messages (file paths).
+        consistency: the profile's ``[consistency]`` section (default: the bundled one).
+        strict: refuse takes with ``consistency`` errors (other than at the same point).
+
+    Raises:
+        InconsistentTakesError: the takes cannot be blended; the message is the
+            first disagreement found.
+        BlendError: no takes.
+    """
+    takes = list(takes)
+    if not takes:
+        raise BlendError("no takes to blend")
+    section = consistency if consistency is not None else default_profile()["consistency"]
+    sp = blend_space(takes, labels)
+    if strict and len(sp.takes) > 1:
+        errors = [f for _, f in check_consistency(sp.labels, sp.takes, section)
+                  if f.severity == "error"]
+        if errors:
+            more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+            raise InconsistentTakesError(f"takes of {sp.name!r} cannot be blended: "
+                                         f"{errors[0].message}{more}")
+    settings = MotionSettings.from_profile(section)
+    motions = joint_motions(sp.takes, settings)
+    return Blender(space=sp, weights=weights_for(sp), alignment=align_takes(sp.takes, motions),
+                   framerate=max(g.framerate for g in sp.takes))
+
+
+def blend(takes: Sequence[Gesture], params: Mapping[str, float], *,
+          consistency: Mapping | None = None) -> Gesture:
+    """A new take of a gesture at ``params``, blended from its recorded takes.
+
+    Args:
+        takes: the takes of one gesture; each take's parameters place it in the space.
+        params: a value for every parameter, inside the range the takes span.
+        consistency: the profile's ``[consistency]`` section (default: the bundled one).
+
+    Returns:
+        The blended take: same name and joints, ``params`` as its parameters,
+        duration and key times interpolated, rotations (frames, joints, 4) w, x, y, z.
+
+    Raises:
+        InconsistentTakesError: the takes are not similarly shaped (``consistency``).
+        ParameterError: ``params`` do not fit the gesture's parameter space.
+    """
+    return blender(takes, consistency=consistency).blend(params)

@@ -1,0 +1,100 @@
+"""``gesturelab blend TAKE_OR_DIR... --set NAME=VALUE... --out FILE.gst``.
+
+Reads the takes of one gesture (files, or directories searched recursively),
+blends a new take at the given parameters and writes it as a `.gst` file in
+the original format, the blended parameters in its header. Exit 0 when
+written, 2 on bad input or usage (one line on stderr, never a traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from model.exceptions import GestureLabError
+
+from .library import discover
+from .report import EXIT_BAD_INPUT, EXIT_OK
+
+
+def _assignment(text: str) -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, found {text!r}")
+    try:
+        v = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number after {name}=, found "
+                                         f"{value!r}") from None
+    return name, v
+
+
+def add_blend_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``gesturelab blend``."""
+    parser.add_argument("paths", nargs="+", metavar="TAKE_OR_DIR",
+                        help="the takes of one gesture: .gst files or directories")
+    parser.add_argument("--set", dest="assignments", action="append", type=_assignment,
+                        default=[], metavar="NAME=VALUE",
+                        help="a parameter of the blend (repeat for each parameter)")
+    parser.add_argument("--out", required=True, metavar="FILE.gst",
+                        help="where to write the blended take ('-' for stdout)")
+    parser.add_argument("--xyzw", action="store_true",
+                        help="the files store quaternions as x, y, z, w (default w, x, y, z)")
+    parser.add_argument("--profile", metavar="FILE",
+                        help="settings (TOML) over the default and the library's gesturelab.toml")
+
+
+def run_blend(args: argparse.Namespace) -> int:
+    """Blend and write; 0 when written, 2 on bad input (one line on stderr)."""
+    try:
+        return _run(args)
+    except GestureLabError as e:
+        print(f"gesturelab blend: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as e:
+        print(f"gesturelab blend: {e.filename or args.out}: {e.strerror or e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def _run(args: argparse.Namespace) -> int:
+    from model.gst import format_gst, read_gst
+
+    from .blend import blender
+    from .io import write_text_atomic
+    from .settings import profile_for
+
+    found = discover(args.paths)
+    if found.problems:
+        path, why = found.problems[0]
+        print(f"gesturelab blend: {path}: {why}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    order = "xyzw" if args.xyzw else "wxyz"
+    takes = [read_gst(f, order=order).gesture for f in found.files]
+    names = sorted({g.name for g in takes})
+    if len(names) > 1:
+        print(f"gesturelab blend: the takes belong to {len(names)} gestures "
+              f"({', '.join(names)}); blend the takes of one gesture", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    params: dict[str, float] = {}
+    for name, value in args.assignments:
+        if name in params:
+            print(f"gesturelab blend: --set {name} given twice", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        params[name] = value
+    profile = profile_for(found.roots[0], getattr(args, "profile", None))
+    b = blender(takes, list(found.files), consistency=profile["consistency"])
+    g = b.blend(params)
+    sources = ", ".join(found.files)
+    text = format_gst(g, comments=[f"blended by gesturelab from {len(takes)} takes: {sources}"])
+    if args.out == "-":
+        sys.stdout.write(text)
+    else:
+        write_text_atomic(args.out, text)
+        values = " ".join(f"{k}={v:g}" for k, v in g.parameters.items())
+        print(f"wrote {args.out}: {g.name} {values}, {g.n_frames} frames, "
+              f"{g.duration_ms / 1000:.2f} s ({b.weights.method} over {len(takes)} takes)")
+    return EXIT_OK
+
+
+__all__ = ["add_blend_arguments", "run_blend"]

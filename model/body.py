@@ -167,8 +167,10 @@ def skeleton_for(profile: BodyProfile, loa: int = 2) -> Skeleton:
         sk = sk.scaled(segment_factors=factors)
     if "shoulder_breadth" in profile.segments:
         # The shoulders sit at the end of clavicle + scapula; stretch both on each side.
-        for _ in range(3):
+        for _ in range(12):  # nearly linear in the factor: converges in a few steps
             f = profile.segments["shoulder_breadth"] / shoulder_breadth(sk)
+            if abs(f - 1.0) < 1e-9:
+                break
             girdle = {f"{s}_{seg}": f for s in ("l", "r") for seg in ("clavicle", "scapula")}
             sk = sk.scaled(segment_factors=girdle)
     return sk.at_loa(loa)

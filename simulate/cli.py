@@ -40,7 +40,7 @@ def _add_validate_arguments(p: argparse.ArgumentParser) -> None:
     add_validate_arguments(p)
 
 
-_CORE = ("validate", "info", "model")
+_CORE = ("validate", "info", "model", "retarget")
 
 
 def get_argument_parser(optional: bool = True) -> argparse.ArgumentParser:
@@ -74,6 +74,12 @@ def get_argument_parser(optional: bool = True) -> argparse.ArgumentParser:
     m.add_argument("--profile", metavar="BODY", help="body profile (TOML: stature, mass, sex, "
                    "[segments]) or a bundled name (long_limbs, performer_female, hanim_default)")
 
+    r = sub.add_parser("retarget", help="make a performer's take fit an avatar of other "
+                       "proportions (inverse kinematics)")
+    from .commands_retarget import add_retarget_arguments
+
+    add_retarget_arguments(r)
+
     if optional:
         for _name, adder in _optional_subcommands():
             adder(sub)
@@ -89,6 +95,12 @@ def _optional_subcommands():
         pass
     else:
         out.append(("capture", add_capture_parser))
+    try:
+        from capture.bvh.commands import add_convert_parser
+    except ImportError:
+        pass
+    else:
+        out.append(("convert", add_convert_parser))
     return out
 
 
@@ -123,10 +135,18 @@ def _dispatch(args: argparse.Namespace) -> int:
         return run_info(args)
     if args.command == "model":
         return _run_model(args)
+    if args.command == "retarget":
+        from .commands_retarget import run_retarget
+
+        return run_retarget(args)
     if args.command == "capture":
         from capture.commands import run_capture
 
         return run_capture(args)
+    if args.command == "convert":
+        from capture.bvh.commands import run_convert
+
+        return run_convert(args)
     raise AssertionError(args.command)  # pragma: no cover
 
 

@@ -7,8 +7,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-#: File endings that `validate` reads (BVH is imported on the fly where supported).
-TAKE_SUFFIXES = (".gst",)
+#: File endings that `validate` reads (BVH clips are imported on the fly).
+TAKE_SUFFIXES = (".gst", ".bvh")
 
 
 @dataclass(frozen=True)

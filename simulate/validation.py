@@ -105,7 +105,12 @@ def unmodelled_notes(g: Gesture, humanoid: Humanoid) -> list[str]:
 
 def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
                      ) -> tuple[TakeReport, Gesture | None]:
-    """Read ``path`` into a report with no findings yet (or the reason it cannot be read)."""
+    """Read ``path`` into a report with no findings yet (or the reason it cannot be read).
+
+    A ``.bvh`` clip is imported on the fly (its arms, at 50 Hz; ``capture.bvh``).
+    """
+    if path.lower().endswith(".bvh"):
+        return _read_bvh_report(path)
     try:
         gf = read_gst(path, order=order)
     except GstFormatError as e:
@@ -121,6 +126,21 @@ def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
                       frames=g.n_frames, framerate=g.framerate, duration_ms=g.duration_ms,
                       joints=g.joints, notes=tuple(notes),
                       frame_lines=tuple(int(x) for x in gf.frame_lines)), g
+
+
+def _read_bvh_report(path: str) -> tuple[TakeReport, Gesture | None]:
+    try:
+        from capture.bvh import bvh_to_gesture
+    except ImportError:  # pragma: no cover - capture ships with gesturelab
+        return TakeReport(path=path, error=f"{path}: BVH import needs gesturelab's capture "
+                                           f"package"), None
+    try:
+        g = bvh_to_gesture(path)
+    except GestureLabError as e:
+        return TakeReport(path=path, error=str(e), error_line=getattr(e, "line", None)), None
+    return TakeReport(path=path, name=g.name, parameters=tuple(g.parameters.items()),
+                      frames=g.n_frames, framerate=g.framerate, duration_ms=g.duration_ms,
+                      joints=g.joints, notes=("imported from BVH (arms, 50 Hz)",)), g
 
 
 def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",

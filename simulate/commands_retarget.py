@@ -1,0 +1,62 @@
+"""``gesturelab retarget``: the performer's take, made for the avatar's body."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from model.gst import write_gst
+
+from .checks.limb_length import compare, snapshot
+from .checks.ranges import span
+from .findings import Finding
+from .report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK
+from .retarget import retarget
+from .settings import profile_for
+from .validation import check_gesture, humanoid_for, read_take_report
+
+
+def add_retarget_arguments(p: argparse.ArgumentParser) -> None:
+    """The flags of ``retarget``."""
+    p.add_argument("take", metavar="TAKE", help="the performer's take (.gst)")
+    p.add_argument("--performer", required=True, metavar="BODY",
+                   help="body profile of the person recorded (TOML or a bundled name)")
+    p.add_argument("--avatar", required=True, metavar="BODY",
+                   help="body profile of the avatar (TOML or a bundled name)")
+    p.add_argument("--out", required=True, metavar="FILE", help="where to write the avatar's take")
+    p.add_argument("--profile", metavar="FILE", help="settings (TOML) over the defaults")
+    p.add_argument("--xyzw", action="store_true", help="the take stores x, y, z, w")
+
+
+def run_retarget(args: argparse.Namespace) -> int:
+    """Retarget, write the take, and check it on the avatar; the exit code is its verdict."""
+    report, g = read_take_report(args.take, order="xyzw" if args.xyzw else "wxyz")
+    if g is None:
+        print(f"gesturelab: {report.error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    profile = profile_for(args.take, args.profile)
+    performer = humanoid_for(profile, args.performer)
+    avatar = humanoid_for(profile, args.avatar)
+    result = retarget(g, performer, avatar, profile["retarget"], profile["joint_limit"])
+    if not result.hands:
+        print(f"gesturelab: {args.take}: nothing to retarget: the take moves no arm (it needs "
+              f"a shoulder and an elbow of one side)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    write_gst(result.gesture, args.out, comments=[
+        f"retargeted by gesturelab from {args.take}: performer {args.performer}, "
+        f"avatar {args.avatar}"])
+    print(f"wrote {args.out}: {result.gesture.n_frames} frames, hands {', '.join(result.hands)}; "
+          f"largest miss {result.position_error.max() * 100:.1f} cm, "
+          f"{result.angle_error.max():.1f} deg")
+    for a, b in result.unsatisfied:
+        print(f"    could not satisfy the hand targets at {span(a, b)} (out of reach or "
+              f"beyond the joint ranges)")
+    findings = check_gesture(result.gesture, avatar, profile)
+    findings += [f for f in compare(snapshot(g, performer), snapshot(result.gesture, avatar),
+                                    profile["limb_length"]) if f.severity == "error"]
+    findings.sort(key=Finding.sort_key)
+    for f in findings:
+        print(f"    {f.severity:<8}{f.check:<17}{f.message}")
+    failed = any(f.severity == "error" for f in findings)
+    print("the avatar's take " + ("is still implausible" if failed else "passes every check"))
+    return EXIT_IMPLAUSIBLE if failed else EXIT_OK

@@ -29,8 +29,9 @@ from model import quaternion as quat
 
 from .space import BlendSpace
 
-#: Tangent-space iterations of the rotation mean (each converges quadratically).
-MEAN_ITERATIONS = 4
+#: Most tangent-space iterations of the rotation mean (each shrinks the error by
+#: about the square of the takes' spread in radians; it stops at 1e-12 rad).
+MEAN_ITERATIONS = 8
 
 
 def _cubic(r: np.ndarray) -> np.ndarray:
@@ -163,7 +164,7 @@ def weighted_rotation_mean(q: np.ndarray, w: np.ndarray,
         for i in live:
             tangent += w[i] * quat.rotation_vector(quat.multiply(inv, aligned[i]))
         mean = quat.normalize(quat.multiply(mean, quat.from_rotation_vector(tangent)))
-        if np.max(np.abs(tangent), initial=0.0) < 1e-13:
+        if np.max(np.abs(tangent), initial=0.0) < 1e-12:
             break
     return mean
 

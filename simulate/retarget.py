@@ -9,16 +9,17 @@ hand where it should be relative to the body:
 - far from it (beyond ``far_cm``), the hand keeps its place relative to the
   shoulder, scaled by the ratio of arm lengths, so an outstretched arm stays
   outstretched;
-- in between, a smooth blend of the two;
+- in between, a smooth blend of the two (by the hand's and forearm's
+  distance from the trunk);
 - the hand's orientation relative to the chest stays the performer's.
 
 The solver is damped least squares on MuJoCo's body Jacobians
 (``mj_jacBody``) over the arm joints the take lists (shoulder, elbow, wrist),
 with a null-space pull towards the recorded angles, warm-started from the
 previous frame; after every step each joint is projected into its anatomical
-range (``checks.joint_limit``'s decomposition, without the margin). A hand
-found inside the trunk has its target pushed out along the contact normal and
-is solved again. Finally the solution is smoothed over time (a normalised
+range (``checks.joint_limit``'s decomposition, without the margin). A hand or
+forearm found deeper inside the trunk than on the performer has the hand's
+target pushed out along the contact normal and is solved again. Finally the solution is smoothed over time (a normalised
 mean of hemisphere-aligned quaternions over a few frames) so that nothing
 jitters. Joints not involved stay as recorded.
 """
@@ -164,8 +165,9 @@ def retarget(g: Gesture, performer: Humanoid, avatar: Humanoid, settings: Mappin
             side=s, joints=joints, dofs=dofs, hand_p=performer.body_id(f"{s}_hand"),
             hand_a=avatar.body_id(f"{s}_hand"), shoulder_p=performer.body_id(f"{s}_upperarm"),
             shoulder_a=avatar.body_id(f"{s}_upperarm"), arm_ratio=arm_a / arm_p,
-            hand_geoms_p=_geoms_of(mp, _subtree(mp, performer.body_id(f"{s}_hand"))),
-            hand_geoms_a=_geoms_of(ma, _subtree(ma, avatar.body_id(f"{s}_hand"))),
+            # The hand and the forearm are kept out of the trunk.
+            hand_geoms_p=_geoms_of(mp, _subtree(mp, performer.body_id(f"{s}_forearm"))),
+            hand_geoms_a=_geoms_of(ma, _subtree(ma, avatar.body_id(f"{s}_forearm"))),
             with_wrist=f"{s}_wrist" in joints))
     jacp = np.zeros((3, ma.nv))
     jacr = np.zeros((3, ma.nv))

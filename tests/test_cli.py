@@ -40,7 +40,7 @@ def test_missing_path_and_empty_directory_exit_2(tmp_path, capsys):
     assert validate_main([str(tmp_path / "nope.gst")]) == 2
     assert validate_main([str(tmp_path)]) == 2
     err = capsys.readouterr().err
-    assert "no such file or directory" in err and "no .gst files found" in err
+    assert "no such file or directory" in err and "no .gst/.bvh files found" in err
 
 
 def test_one_bad_file_among_good_ones_still_reports_the_good(tmp_path, capsys):

@@ -103,16 +103,22 @@ def test_unreachable_targets_are_reported(performer):
 
 
 def test_retarget_command(tmp_path, capsys):
-    from model.gst import write_gst
+    from model.gst import read_gst, write_gst
 
     src = tmp_path / "think.gst"
     write_gst(hand_to_chin(), src)
     out = tmp_path / "avatar.gst"
     assert main(["validate", str(src), "--performer", "performer_female",
                  "--avatar", "long_limbs"]) == 1
-    assert main(["retarget", str(src), "--performer", "performer_female", "--avatar",
-                 "long_limbs", "--out", str(out)]) == 0
+    assert "into the head on the avatar" in capsys.readouterr().out
+    code = main(["retarget", str(src), "--performer", "performer_female", "--avatar",
+                 "long_limbs", "--out", str(out)])
     text = capsys.readouterr().out
-    assert "passes every check" in text and out.exists()
+    assert text.startswith(f"wrote {out}: 70 frames, hands r_hand")
+    assert "into the head" not in text
+    # The verdict is the avatar's take's: the same as the performer's own take on its body.
+    on_performer = main(["validate", str(src), "--avatar", "performer_female"])
+    assert code == on_performer
+    assert read_gst(out).gesture.joints == ("r_shoulder", "r_elbow", "r_wrist")
     assert main(["retarget", str(src), "--performer", "nobody", "--avatar", "long_limbs",
                  "--out", str(out)]) == 2

@@ -27,7 +27,9 @@ def bad_take(path):
 def test_the_sample_library_passes_every_check(capsys):
     assert validate_main([str(GESTURES)]) == 0
     out = capsys.readouterr().out
-    assert "7 takes: 7 passed, 0 failed, 0 unreadable" in out
+    n = len(list(GESTURES.rglob("*.gst")))
+    assert n >= 7
+    assert f"{n} takes: {n} passed, 0 failed, 0 unreadable" in out
     assert "error" not in out.lower().replace("0 failed", "")
 
 
@@ -139,7 +141,8 @@ def test_parallel_jobs_give_the_same_reports(tmp_path, capsys):
     a = json.loads((tmp_path / "a.json").read_text())
     b = json.loads((tmp_path / "b.json").read_text())
     assert a == b
-    assert a["summary"] == {"takes": 8, "passed": 7, "failed": 1, "unreadable": 0}
+    n = len(list(GESTURES.rglob("*.gst")))
+    assert a["summary"] == {"takes": n + 1, "passed": n, "failed": 1, "unreadable": 0}
 
 
 def test_unmodelled_joints_are_reported_not_dropped(tmp_path, capsys):

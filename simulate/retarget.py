@@ -212,11 +212,11 @@ def retarget(g: Gesture, performer: Humanoid, avatar: Humanoid, settings: Mappin
                 worst, normal = 0.0, None
                 for h in side["hand_geoms_a"]:
                     for t in trunk_a:
-                        dist = mujoco.mj_geomDistance(ma, da, h, t, 0.1, fromto)
+                        dist = mujoco.mj_geomDistance(ma, da, h, t, 1.0, fromto)
                         if dist < worst:
                             worst = dist
                             normal = fromto[:3] - fromto[3:]  # from the trunk to the hand
-                depth_ok = -worst <= tgt[2]
+                depth_ok = -worst <= tgt[2] + 1e-4  # (rounding: the same body is never pushed)
                 if not depth_ok and normal is not None:
                     nn = np.linalg.norm(normal)
                     if nn > 1e-9:

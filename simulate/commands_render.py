@@ -1,0 +1,115 @@
+"""``gesturelab render PATH...``: validate takes and render each to an mp4 and a contact sheet.
+
+Exit codes: 0 every take rendered passes, 1 a take rendered is implausible,
+2 bad input (a path with no takes, an unreadable take), a usage error or no
+working OpenGL. Errors are one line on stderr, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+
+from model.exceptions import GestureLabError
+
+from .report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK, TakeReport
+
+
+def _size(text: str) -> tuple[int, int]:
+    from .render.layout import parse_size
+
+    try:
+        return parse_size(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def add_render_arguments(p: argparse.ArgumentParser, *, paths: bool = True) -> None:
+    """The flags of ``render`` (``paths=False``: without PATH, for reuse under ``validate``)."""
+    if paths:
+        p.add_argument("paths", nargs="+", metavar="PATH",
+                       help=".gst files or directories (searched recursively)")
+        p.add_argument("--out", metavar="DIR", default="renders",
+                       help="folder for the videos and contact sheets (default renders/)")
+        p.add_argument("--xyzw", action="store_true",
+                       help="the files store quaternions as x, y, z, w (default w, x, y, z)")
+        p.add_argument("--profile", metavar="FILE",
+                       help="settings (TOML) over the default and the library's gesturelab.toml")
+    p.add_argument("--size", type=_size, default=(640, 480), metavar="WxH",
+                   help="frame size in pixels, even numbers (default 640x480)")
+    p.add_argument("--quality", choices=("fast", "high"), default="fast",
+                   help="fast (default: no shadows, reflections or multisampling) or high")
+
+
+def _print_written(done) -> None:
+    for t in done:
+        print(f"wrote {t.video} ({t.frames} frames, {t.verdict}, {t.seconds:.1f} s) "
+              f"and {t.sheet}")
+
+
+def run_render(args: argparse.Namespace) -> int:
+    """Validate and render every take; the exit code is the verdict (see the module)."""
+    try:
+        return _run(args)
+    except GestureLabError as e:
+        print(f"gesturelab: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ValueError as e:  # a size or quality passed programmatically
+        print(f"gesturelab: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .library import discover
+    from .render.gl import choose_backend
+    from .settings import Profile, profile_for
+    from .validation import check_gesture, humanoid_for, read_take_report, unmodelled_notes
+
+    backend = choose_backend()  # fail fast, before validating anything
+    found = discover(args.paths)
+    order = "xyzw" if getattr(args, "xyzw", False) else "wxyz"
+    for path, why in found.problems:
+        print(f"gesturelab: {path}: {why}", file=sys.stderr)
+    profiles: dict[str, Profile] = {}
+    by_path: dict[str, Profile] = {}
+    items: list[tuple[TakeReport, object]] = []
+    for f, root in zip(found.files, found.roots, strict=True):
+        if root not in profiles:
+            profiles[root] = profile_for(root, getattr(args, "profile", None))
+        prof = by_path[f] = profiles[root]
+        report, g = read_take_report(f, order=order)
+        if g is None:
+            print(f"gesturelab: {report.error}", file=sys.stderr)
+            items.append((report, None))
+            continue
+        humanoid = humanoid_for(prof)
+        findings = check_gesture(g, humanoid, prof)
+        report = replace(report, findings=tuple(findings), profile_sources=prof.sources,
+                         notes=report.notes + tuple(unmodelled_notes(g, humanoid)))
+        items.append((report, g))
+    reports = [r for r, _ in items]
+    done = render_validated(items, args, by_path, backend)
+    _print_written(done)
+    if found.problems or any(r.verdict == "unreadable" for r in reports):
+        return EXIT_BAD_INPUT
+    return EXIT_IMPLAUSIBLE if any(t.verdict == "fail" for t in done) else EXIT_OK
+
+
+def render_validated(items, args: argparse.Namespace, profiles=None, backend: str | None = None):
+    """Render validated takes with the flags of :func:`add_render_arguments`.
+
+    For ``validate --render [DIR]``: ``items`` are (report, gesture or None)
+    pairs, ``args.render`` (or ``args.out``) the folder, ``args.size`` and
+    ``args.quality`` as parsed. Raises what :func:`.render.render_reports` raises.
+    """
+    from .render.batch import render_reports
+
+    out_dir = getattr(args, "out", None) or getattr(args, "render", None) or "renders"
+    return render_reports(items, out_dir, size=tuple(args.size), quality=args.quality,
+                          profile=profiles or None,
+                          order="xyzw" if getattr(args, "xyzw", False) else "wxyz",
+                          backend=backend)
+
+
+__all__ = ["add_render_arguments", "render_validated", "run_render"]

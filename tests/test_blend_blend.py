@@ -1,4 +1,4 @@
-"""blend(): corners reproduce the takes, blends vary continuously, durations and keys interpolate."""
+"""blend(): corners reproduce the takes, blends vary continuously, durations and keys follow."""
 
 import numpy as np
 import pytest
@@ -90,7 +90,8 @@ def test_a_take_stored_with_flipped_signs_blends_the_same(b25, rng):
     flip = np.where(rng.uniform(size=takes[2].rotations.shape[:2]) < 0.5, -1.0, 1.0)
     flipped = takes[2].replace(rotations=takes[2].rotations * flip[..., None])
     b1, b2 = blender(takes), blender(takes[:2] + [flipped] + takes[3:])
-    for p in ({"speed": 0.3, "size": 0.8}, {"speed": 0.0, "size": 0.5}, {"speed": 0.9, "size": 0.1}):
+    for p in ({"speed": 0.3, "size": 0.8}, {"speed": 0.0, "size": 0.5},
+              {"speed": 0.9, "size": 0.1}):
         g1, g2 = b1.blend(p), b2.blend(p)
         assert g1.n_frames == g2.n_frames
         assert np.degrees(quat.angle_between(g1.rotations, g2.rotations)).max() < 1e-9

@@ -90,7 +90,8 @@ def test_takes_with_different_parameters_or_joints_do_not_form_a_space():
     from simulate.blend import InconsistentTakesError
 
     a, b = _takes([(0, 0), (1, 1)])
-    with pytest.raises(InconsistentTakesError, match="take 2: parameters speed, but take 1 has speed, size"):
+    with pytest.raises(InconsistentTakesError,
+                       match="take 2: parameters speed, but take 1 has speed, size"):
         blend_space([a, b.replace(parameters={"speed": 1.0})])
     with pytest.raises(InconsistentTakesError, match="has l_elbow; lacks r_elbow"):
         blend_space([a, b.replace(joints=("l_elbow",))])

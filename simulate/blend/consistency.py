@@ -30,7 +30,7 @@ from model.gesture import Gesture, sample_rotations
 from ..checks.ranges import span
 from ..findings import Finding
 from .align import align_takes
-from .events import JointMotion, MotionSettings, joint_motions
+from .events import MotionSettings, joint_motions
 
 #: Samples of the canonical timeline when comparing two takes' motions.
 _COMPARE_SAMPLES = 200

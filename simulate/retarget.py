@@ -36,7 +36,7 @@ from model import quaternion as quat
 from model.gesture import Gesture
 from model.humanoid import Humanoid
 
-from .checks.limb_length import _TRUNK, _chest, _geoms_of, _subtree
+from .checks.limb_length import _TRUNK, _chest, _geoms_of, _subtree, nearest_distance
 from .checks.ranges import frame_ranges
 
 DOWN = np.array([0.0, -1.0, 0.0])
@@ -153,7 +153,6 @@ def retarget(g: Gesture, performer: Humanoid, avatar: Humanoid, settings: Mappin
     trunk_a = _geoms_of(ma, {avatar.body_id(s) for s in _TRUNK if s in avatar.skeleton.segments})
     trunk_p = _geoms_of(mp, {performer.body_id(s) for s in _TRUNK
                              if s in performer.skeleton.segments})
-    fromto = np.zeros(6)
     per_side = []
     for s in sides:
         joints = [j for j in _arm_joints(s) if j in listed]
@@ -189,8 +188,7 @@ def retarget(g: Gesture, performer: Humanoid, avatar: Humanoid, settings: Mappin
         targets = []
         for side in per_side:
             hp = dp.xpos[side["hand_p"]]
-            clear = min(mujoco.mj_geomDistance(mp, dp, h, t, 1.0, fromto)
-                        for h in side["hand_geoms_p"] for t in trunk_p)
+            clear, _, _ = nearest_distance(mp, dp, side["hand_geoms_p"], trunk_p)
             t_torso = da.xpos[chest_a] + Ra @ (Rp.T @ (hp - dp.xpos[chest_p])) * ratio
             t_arm = da.xpos[side["shoulder_a"]] + Ra @ (
                 Rp.T @ (hp - dp.xpos[side["shoulder_p"]])) * side["arm_ratio"]
@@ -209,19 +207,11 @@ def retarget(g: Gesture, performer: Humanoid, avatar: Humanoid, settings: Mappin
             # Keep the hands out of the trunk: push the target out and solve again.
             pushed = False
             for side, tgt in zip(per_side, targets, strict=True):
-                worst, normal = 0.0, None
-                for h in side["hand_geoms_a"]:
-                    for t in trunk_a:
-                        dist = mujoco.mj_geomDistance(ma, da, h, t, 1.0, fromto)
-                        if dist < worst:
-                            worst = dist
-                            normal = fromto[:3] - fromto[3:]  # from the trunk to the hand
-                depth_ok = -worst <= tgt[2] + 1e-4  # (rounding: the same body is never pushed)
-                if not depth_ok and normal is not None:
-                    nn = np.linalg.norm(normal)
-                    if nn > 1e-9:
-                        tgt[0] = tgt[0] + normal / nn * (-worst - tgt[2] + 0.005)
-                        pushed = True
+                worst, _, normal = nearest_distance(ma, da, side["hand_geoms_a"], trunk_a, 0.1)
+                # (1e-4: rounding; the same body is never pushed.)
+                if -worst > tgt[2] + 1e-4 and np.any(normal):
+                    tgt[0] = tgt[0] + normal * (-worst - tgt[2] + 0.005)
+                    pushed = True
             if not pushed:
                 break
         current = q.copy()
@@ -255,9 +245,12 @@ def retarget(g: Gesture, performer: Humanoid, avatar: Humanoid, settings: Mappin
 
 def _solve(m, d, q, recorded, per_side, targets, jacp, jacr, iters, lam, w_rot, avatar,
            limits) -> np.ndarray:
-    """Damped least squares with a posture pull, joint ranges projected after each step."""
+    """Damped least squares with a posture pull; the joint ranges are projected once the
+    free solution has settled, then kept during a few more steps."""
     q = q.copy()
-    for _ in range(iters):
+    free = max(1, iters - 5)
+    for it in range(iters):
+        project = it >= free
         d.qpos[:] = q
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
@@ -270,7 +263,9 @@ def _solve(m, d, q, recorded, per_side, targets, jacp, jacr, iters, lam, w_rot, 
             errors.append((e_p, e_r))
         if all(np.linalg.norm(e_p) <= 5e-4 and np.linalg.norm(e_r) <= np.radians(0.5)
                for e_p, e_r in errors):
-            break  # every hand where it should be: no step, nothing projected
+            if it == 0 or project:
+                break  # every hand where it should be (and, if it moved, in range)
+            free = it  # converged freely: project, then settle within the ranges
         for side, (e_p, e_r) in zip(per_side, errors, strict=True):
             body = side["hand_a"]
             mujoco.mj_jacBody(m, d, jacp, jacr, body)
@@ -293,9 +288,10 @@ def _solve(m, d, q, recorded, per_side, targets, jacp, jacr, iters, lam, w_rot, 
             step = np.zeros(m.nv)
             step[dofs] = dq
             mujoco.mj_integratePos(m, q, step, 1.0)
-            for j in side["joints"]:
-                a = avatar.qpos_address(j)
-                q[a:a + 4] = _project(j, q[a:a + 4], limits)
+            if project or it + 1 == free:
+                for j in side["joints"]:
+                    a = avatar.qpos_address(j)
+                    q[a:a + 4] = _project(j, q[a:a + 4], limits)
     d.qpos[:] = q
     mujoco.mj_kinematics(m, d)
     return q

@@ -87,6 +87,38 @@ def _subtree(m: mujoco.MjModel, root: int) -> set[int]:
     return out
 
 
+def nearest_distance(m: mujoco.MjModel, d: mujoco.MjData, geoms: list[int],
+                     others: list[int], distmax: float = 1.0
+                     ) -> tuple[float, int, np.ndarray]:
+    """The smallest signed distance between two sets of geoms [m] (< 0: penetration).
+
+    Bounding spheres rule out far pairs before MuJoCo's exact ``mj_geomDistance``.
+
+    Returns:
+        (distance, the geom of ``others`` it is to, the unit vector from that geom
+        towards the first set (zeros when nothing is within ``distmax``)).
+    """
+    best, who, normal = distmax, -1, np.zeros(3)
+    fromto = np.zeros(6)
+    pos, rb = d.geom_xpos, m.geom_rbound
+    ga, gb = np.asarray(geoms), np.asarray(others)
+    gap = (np.linalg.norm(pos[ga][:, None] - pos[gb][None], axis=2)
+           - rb[ga][:, None] - rb[gb][None])
+    for i, j in zip(*np.unravel_index(np.argsort(gap, axis=None), gap.shape), strict=True):
+        if gap[i, j] >= best:
+            break  # sorted: no farther pair can be nearer
+        a, b = int(ga[i]), int(gb[j])
+        dist = mujoco.mj_geomDistance(m, d, a, b, distmax, fromto)
+        if dist < best:
+            best, who = dist, b
+            v = fromto[:3] - fromto[3:]
+            n = np.linalg.norm(v)
+            normal = v / n if n > 1e-12 else np.zeros(3)
+            if dist < 0:
+                normal = -normal  # fromto runs across the overlap: flip to point outwards
+    return best, who, normal
+
+
 def snapshot(g: Gesture, humanoid: Humanoid) -> BodySnapshot:
     """Play ``g`` on ``humanoid`` and measure the hands against the body."""
     m = humanoid.model
@@ -110,7 +142,6 @@ def snapshot(g: Gesture, humanoid: Humanoid) -> BodySnapshot:
     clear = np.zeros((n, 2))
     nearest = np.empty((n, 2), dtype=object)
     between = np.zeros(n)
-    fromto = np.zeros(6)
     names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[t]) for t in trunk]
     for i in range(n):
         d.qpos[:] = qpos[i]
@@ -119,14 +150,9 @@ def snapshot(g: Gesture, humanoid: Humanoid) -> BodySnapshot:
         for k in range(2):
             p = d.geom_xpos[palm[k]]
             rel[i, k] = R.T @ (p - d.xpos[chest])
-            best, who = np.inf, ""
-            for t, name in zip(trunk, names, strict=True):
-                for hg in hand_geoms[k]:
-                    dist = mujoco.mj_geomDistance(m, d, hg, t, 0.5, fromto)
-                    if dist < best:
-                        best, who = dist, name
+            best, who, _ = nearest_distance(m, d, hand_geoms[k], trunk)
             clear[i, k] = best
-            nearest[i, k] = who
+            nearest[i, k] = names[trunk.index(who)] if who >= 0 else ""
         between[i] = np.linalg.norm(d.geom_xpos[palm[0]] - d.geom_xpos[palm[1]])
     bands = np.stack([_bands(rel[:, k], landmarks) for k in range(2)], axis=1)
     return BodySnapshot(humanoid.skeleton.stature, hands, rel, rest, clear, nearest, between,

@@ -40,7 +40,7 @@ def _add_validate_arguments(p: argparse.ArgumentParser) -> None:
     add_validate_arguments(p)
 
 
-_CORE = ("validate", "info", "model", "retarget")
+_CORE = ("validate", "info", "model", "retarget", "blend", "render")
 
 
 def get_argument_parser(optional: bool = True) -> argparse.ArgumentParser:
@@ -79,6 +79,12 @@ def get_argument_parser(optional: bool = True) -> argparse.ArgumentParser:
     from .commands_retarget import add_retarget_arguments
 
     add_retarget_arguments(r)
+
+    b = sub.add_parser("blend", help="make a new take anywhere in a gesture's parameter space "
+                       "by interpolating its takes")
+    from .commands_blend import add_blend_arguments
+
+    add_blend_arguments(b)
 
     if optional:
         for _name, adder in _optional_subcommands():
@@ -135,6 +141,10 @@ def _dispatch(args: argparse.Namespace) -> int:
         return run_info(args)
     if args.command == "model":
         return _run_model(args)
+    if args.command == "blend":
+        from .commands_blend import run_blend
+
+        return run_blend(args)
     if args.command == "retarget":
         from .commands_retarget import run_retarget
 

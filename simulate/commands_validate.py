@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from dataclasses import replace
 
 from model.body import read_body_profile
 from model.exceptions import GestureLabError
@@ -13,7 +14,8 @@ from .io import write_text_atomic
 from .library import discover
 from .report import EXIT_BAD_INPUT, TakeReport, exit_code, format_summary, format_take
 from .settings import Profile, profile_for
-from .validation import read_take_report, validate_file
+from .findings import Finding
+from .validation import humanoid_for, read_take_report, validate_file
 
 
 def _jobs(text: str) -> int:
@@ -23,6 +25,16 @@ def _jobs(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected a whole number, found {text!r}") from None
     if n < 1:
         raise argparse.ArgumentTypeError(f"expected at least 1 job, found {n}")
+    return n
+
+
+def _grid(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, found {text!r}") from None
+    if n == 1 or n < 0:
+        raise argparse.ArgumentTypeError(f"expected 0 (off) or at least 2 points, found {n}")
     return n
 
 
@@ -41,6 +53,9 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
                    help="stdout format: text (default) or GitHub workflow annotations")
     p.add_argument("--jobs", type=_jobs, default=1, metavar="N",
                    help="validate in N parallel processes (default 1)")
+    p.add_argument("--blend-grid", type=_grid, default=None, metavar="N",
+                   help="for gestures of several takes: check blends at N points per parameter "
+                   "(default: the settings' [blend] grid_points, 5; 0 turns it off)")
     p.add_argument("--performer", metavar="BODY", help="body profile (TOML, or a bundled name) "
                    "of the person recorded: adds the limb_length check")
     p.add_argument("--avatar", metavar="BODY", help="body profile of the avatar that performs "
@@ -51,6 +66,48 @@ def _validate_one(args: tuple) -> TakeReport:
     path, values, sources, order, performer, avatar = args
     return validate_file(path, Profile.from_dict(values, sources), order=order,  # type: ignore
                          performer=performer, avatar=avatar)
+
+
+def _with_library_findings(reports: list[TakeReport], tasks: list, profiles: dict[str, Profile],
+                           roots: tuple[str, ...], args: argparse.Namespace) -> list[TakeReport]:
+    """Reports with the gesture-level findings (``consistency``, ``blend``) added.
+
+    Takes are grouped by library root (each root has its own settings); within a
+    root, takes sharing a name are one gesture.
+    """
+    from .blend import library_findings
+
+    order = "xyzw" if args.xyzw else "wxyz"
+    by_root: dict[str, list[int]] = {}
+    for i, root in enumerate(roots):
+        by_root.setdefault(root, []).append(i)
+    extra: dict[str, list] = {}
+    for root, idx in by_root.items():
+        takes = []
+        for i in idx:
+            if reports[i].error is not None:
+                continue
+            _, g = read_take_report(tasks[i][0], order=order)
+            if g is not None:
+                takes.append((tasks[i][0], g))
+        if len({g.name for _, g in takes}) == len(takes):
+            continue  # no gesture with two takes here
+        profile = profiles[root]
+        humanoid = humanoid_for(profile, args.avatar)
+        found = library_findings(takes, profile, humanoid, blend_grid=args.blend_grid,
+                                 take_findings={p: list(reports[i].findings) for i in idx
+                                                for p in [tasks[i][0]]})
+        for path, fs in found.items():
+            extra.setdefault(path, []).extend(fs)
+    if not extra:
+        return reports
+    out = []
+    for r in reports:
+        more = extra.get(r.path)
+        if more:
+            r = replace(r, findings=tuple(sorted(r.findings + tuple(more), key=Finding.sort_key)))
+        out.append(r)
+    return out
 
 
 def run_info(args: argparse.Namespace) -> int:
@@ -94,6 +151,7 @@ def run_validate(args: argparse.Namespace) -> int:
             reports = list(ex.map(_validate_one, tasks))
     else:
         reports = [_validate_one(t) for t in tasks]
+    reports = _with_library_findings(reports, tasks, profiles, found.roots, args)
     if args.format == "github" or args.json or args.junit:
         from .output import github_annotations, to_json, to_junit
     if args.format == "github":

@@ -24,13 +24,17 @@ def bad_take(path):
     return path
 
 
-def test_the_sample_library_passes_every_check(capsys):
-    assert validate_main([str(GESTURES)]) == 0
+def test_the_sample_library_passes_every_check_but_crosss_blend_space(capsys):
+    """Every recorded take passes; the one failure is the blend region `cross` is built for."""
+    assert validate_main([str(GESTURES), "--json", "-"]) == 1
     out = capsys.readouterr().out
+    doc = json.loads(out[out.index("{\n"):])
+    errors = [(t["name"], f["check"]) for t in doc["takes"] for f in t["findings"]
+              if f["severity"] == "error"]
+    assert errors == [("cross", "blend")]
+    assert validate_main([str(GESTURES), "--blend-grid", "0"]) == 0
     n = len(list(GESTURES.rglob("*.gst")))
-    assert n >= 7
-    assert f"{n} takes: {n} passed, 0 failed, 0 unreadable" in out
-    assert "error" not in out.lower().replace("0 failed", "")
+    assert f"{n} takes: {n} passed, 0 failed, 0 unreadable" in capsys.readouterr().out
 
 
 def test_an_implausible_take_fails_with_exit_1_and_names_its_finding(tmp_path, capsys):
@@ -135,8 +139,9 @@ def test_github_annotations_point_at_the_first_frames_line(tmp_path, capsys):
 def test_parallel_jobs_give_the_same_reports(tmp_path, capsys):
     shutil.copytree(GESTURES, tmp_path / "lib", ignore=shutil.ignore_patterns("*.py"))
     bad_take(tmp_path / "lib" / "bad.gst")
-    assert validate_main([str(tmp_path / "lib"), "--json", str(tmp_path / "a.json")]) == 1
-    assert validate_main([str(tmp_path / "lib"), "--jobs", "2", "--json",
+    assert validate_main([str(tmp_path / "lib"), "--blend-grid", "0", "--json",
+                          str(tmp_path / "a.json")]) == 1
+    assert validate_main([str(tmp_path / "lib"), "--blend-grid", "0", "--jobs", "2", "--json",
                           str(tmp_path / "b.json")]) == 1
     a = json.loads((tmp_path / "a.json").read_text())
     b = json.loads((tmp_path / "b.json").read_text())

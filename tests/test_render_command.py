@@ -1,0 +1,103 @@
+"""``gesturelab render``: files written, exit codes, one-line errors; the hook for ``validate --render``."""
+
+from __future__ import annotations
+
+import argparse
+
+import pytest
+
+from model.gst import write_gst
+from simulate.commands_render import add_render_arguments, render_validated, run_render
+from simulate.render import gl
+from simulate.render.exceptions import GLUnavailableError
+
+from .takes import min_jerk, plateau, rot, take
+
+N = 40
+
+
+def parse(*argv: str) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="gesturelab render")
+    add_render_arguments(p)
+    return p.parse_args(list(argv))
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory):
+    d = tmp_path_factory.mktemp("lib")
+    write_gst(take({"r_shoulder": rot([-1, 0, 0], min_jerk(N, 0, N - 1, 40.0))}, name="lift"),
+              d / "lift.gst")
+    write_gst(take({"r_elbow": rot([1, 0, 0], plateau(N, 15, 25, 48.0, ramp=8))}, name="bad"),
+              d / "bad.gst")
+    (d / "broken.gst").write_text("not a take\n")
+    return d
+
+
+@pytest.fixture(autouse=True)
+def needs_gl():
+    try:
+        gl.choose_backend()
+    except GLUnavailableError as e:
+        pytest.skip(str(e))
+
+
+def test_a_passing_take_gives_an_mp4_a_sheet_and_exit_0(library, tmp_path, capsys):
+    out = tmp_path / "renders"
+    assert run_render(parse(str(library / "lift.gst"), "--out", str(out), "--size", "240x180")) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["lift.mp4", "lift.png"]
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_an_implausible_take_exits_1(library, tmp_path):
+    args = parse(str(library / "bad.gst"), str(library / "lift.gst"), "--out", str(tmp_path),
+                 "--size", "240x180")
+    assert run_render(args) == 1
+    assert {p.name for p in tmp_path.iterdir()} == {"bad.mp4", "bad.png", "lift.mp4", "lift.png"}
+
+
+def test_unreadable_or_missing_input_exits_2_with_one_line_each(library, tmp_path, capsys):
+    args = parse(str(library / "broken.gst"), str(tmp_path / "nope.gst"), str(library / "lift.gst"),
+                 "--out", str(tmp_path / "r"), "--size", "240x180")
+    assert run_render(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(line.startswith("gesturelab: ") for line in err)
+    assert "Traceback" not in "\n".join(err)
+    assert (tmp_path / "r" / "lift.mp4").exists()  # the readable take is still rendered
+
+
+def test_no_opengl_exits_2_with_the_hint(library, tmp_path, capsys, monkeypatch):
+    def broken():
+        raise GLUnavailableError({"egl": "libEGL.so not found", "osmesa": "libOSMesa.so not found"})
+
+    monkeypatch.setattr(gl, "choose_backend", broken)
+    assert run_render(parse(str(library / "lift.gst"), "--out", str(tmp_path))) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "libosmesa6" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("flags", [["--size", "641x480"], ["--size", "big"],
+                                   ["--quality", "ultra"]])
+def test_bad_flags_are_usage_errors(flags, capsys):
+    with pytest.raises(SystemExit) as e:
+        parse("x.gst", *flags)
+    assert e.value.code == 2
+
+
+def test_validate_render_hook_renders_reports_it_is_given(library, tmp_path):
+    from simulate.settings import default_profile
+    from simulate.validation import validate_file
+
+    report = validate_file(str(library / "bad.gst"), default_profile())
+    broken = validate_file(str(library / "broken.gst"), default_profile())
+    p = argparse.ArgumentParser()
+    add_render_arguments(p, paths=False)
+    args = p.parse_args(["--size", "200x150"])
+    args.render = str(tmp_path / "v")
+    done = render_validated([(report, None), (broken, None)], args)
+    assert [(t.frames, t.verdict, t.video.name) for t in done] == [(N, "fail", "bad.mp4")]
+    assert t_exists(done[0])
+
+
+def t_exists(t) -> bool:
+    return t.video.exists() and t.sheet.exists()

@@ -75,8 +75,6 @@ def _with_library_findings(reports: list[TakeReport], tasks: list, profiles: dic
     Takes are grouped by library root (each root has its own settings); within a
     root, takes sharing a name are one gesture.
     """
-    from .blend import library_findings
-
     order = "xyzw" if args.xyzw else "wxyz"
     by_root: dict[str, list[int]] = {}
     for i, root in enumerate(roots):
@@ -92,6 +90,8 @@ def _with_library_findings(reports: list[TakeReport], tasks: list, profiles: dic
                 takes.append((tasks[i][0], g))
         if len({g.name for _, g in takes}) == len(takes):
             continue  # no gesture with two takes here
+        from .blend import library_findings
+
         profile = profiles[root]
         humanoid = humanoid_for(profile, args.avatar)
         found = library_findings(takes, profile, humanoid, blend_grid=args.blend_grid,

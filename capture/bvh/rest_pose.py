@@ -197,6 +197,83 @@ def hinge_twist(child_dirs: np.ndarray, bone: np.ndarray, flexes_toward: np.ndar
     return quat.from_axis_angle(b, angle)
 
 
+#: The hinge axis is read from the joint's rotations in frames bent at least this
+#: much [deg] beyond the clip's straightest frame ...
+HINGE_AXIS_MIN_DEG = 25.0
+#: ... in at least this many frames ...
+HINGE_AXIS_MIN_FRAMES = 3
+#: ... whose rotation axes agree within this median angle [deg] (a hinge rig);
+#: otherwise the hinge plane is fitted from the bone directions.
+HINGE_AXIS_SPREAD_DEG = 10.0
+
+
+def hinge_axis(rel: np.ndarray, child_bone: np.ndarray, bone: np.ndarray
+               ) -> np.ndarray | None:
+    """The hinge axis of a limb's middle joint, from the joint rotations alone.
+
+    Real rigs (CMU, Bandai Namco) drive the elbow and knee as a hinge about a
+    fixed axis of the parent segment. The rotation from the clip's straightest
+    frame ``s`` to any frame ``t``, ``rel(t) * conj(rel(s))``, is then a
+    rotation about that axis by the flexion gained; its axis is read from the
+    frames clearly bent beyond ``s`` (at least :data:`HINGE_AXIS_MIN_DEG`), so
+    a straight or nearly straight elbow never decides it.
+
+    Args:
+        rel: shape (frames, 4), the child joint's frame in the limb joint's
+            frame (``conj(G_limb) * G_child``, BVH local axes).
+        child_bone: unit (3,), the child's bone in its own local frame.
+        bone: unit (3,), the limb's bone in its own local frame.
+
+    Returns:
+        Unit axis (3,) in the limb joint's local frame, oriented so that a
+        positive rotation about it flexes; None when the clip does not bend
+        the joint clearly or the rotations do not share one axis.
+    """
+    dirs = quat.rotate(rel, child_bone)
+    s = int(np.argmax(dirs @ bone))
+    d = quat.multiply(rel, quat.conjugate(rel[s])[None])
+    rv = quat.rotation_vector(d)
+    ang = np.linalg.norm(rv, axis=1)
+    big = ang > np.radians(HINGE_AXIS_MIN_DEG)
+    if int(big.sum()) < HINGE_AXIS_MIN_FRAMES:
+        return None
+    axes = rv[big] / ang[big, None]
+    m = axes.mean(axis=0)
+    if np.linalg.norm(m) < 1e-6:
+        return None
+    m /= np.linalg.norm(m)
+    spread = np.degrees(np.arccos(np.clip(axes @ m, -1.0, 1.0)))
+    if float(np.median(spread)) > HINGE_AXIS_SPREAD_DEG:
+        return None
+    return m
+
+
+def axis_twist(axis: np.ndarray, bone: np.ndarray, flexes_toward: np.ndarray
+               ) -> np.ndarray | None:
+    """The twist about a limb bone putting a measured hinge axis where H-Anim has it.
+
+    Args:
+        axis: unit (3,), the hinge axis in the limb segment's H-Anim frame
+            (positive rotation flexes).
+        bone: unit (3,), the limb bone in its H-Anim frame.
+        flexes_toward: where the child moves when the hinge flexes in the
+            default pose (+Z for the elbow, -Z for the knee).
+
+    Returns:
+        Quaternion (4,) of the rotation about ``bone`` taking H-Anim's hinge
+        axis to the measured one, or None when the axis lies along the bone.
+    """
+    b = bone / np.linalg.norm(bone)
+    a = axis - (axis @ b) * b
+    if np.linalg.norm(a) < np.sin(np.radians(30.0)):
+        return None
+    a /= np.linalg.norm(a)
+    target = np.cross(b, flexes_toward - (flexes_toward @ b) * b)
+    target /= np.linalg.norm(target)
+    angle = np.arctan2(np.cross(target, a) @ b, target @ a)
+    return quat.from_axis_angle(b, angle)
+
+
 def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
                tree: Tree | None = None, fit_frames: np.ndarray | None = None
                ) -> RestAlignment:
@@ -267,8 +344,14 @@ def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
             cbone = child.bone_local(tree) if child is not None else None
             if cbone is not None:
                 rel = quat.multiply(quat.conjugate(fit_ori[:, s.joint]), fit_ori[:, child.joint])
-                dirs = quat.rotate(quat.conjugate(o), quat.rotate(rel, cbone))
-                t = hinge_twist(dirs, np.array(s.hanim_bone), _HINGES[base][1])
+                hb = np.array(s.hanim_bone)
+                axis = hinge_axis(rel, cbone, bone)
+                t = None
+                if axis is not None:
+                    t = axis_twist(quat.rotate(quat.conjugate(o), axis), hb, _HINGES[base][1])
+                if t is None:
+                    dirs = quat.rotate(quat.conjugate(o), quat.rotate(rel, cbone))
+                    t = hinge_twist(dirs, hb, _HINGES[base][1])
                 if t is not None:
                     o = quat.multiply(o, t)
                     w_r = quat.multiply(w_r, t)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import mujoco
+import numpy as np
 
 QualityName = Literal["fast", "high"]
 
@@ -32,6 +33,8 @@ class RenderQuality:
         floor_grid: spacing of the floor's render grid [m] (MuJoCo lights planes per
             grid vertex; the humanoid's floor has 0.05 m, 25,600 quads), or None
             to keep the model's.
+        floor_texture: keep the floor's checker texture (texture sampling is
+            a fifth of the frame's cost on llvmpipe); False draws it plain.
         preset: x264 speed preset.
         crf: x264 constant rate factor (lower is better and bigger).
     """
@@ -43,16 +46,18 @@ class RenderQuality:
     slices: int
     stacks: int
     floor_grid: float | None
+    floor_texture: bool
     preset: str
     crf: int
 
 
 #: The presets by name.
 QUALITIES: dict[str, RenderQuality] = {
-    "fast": RenderQuality("fast", shadows=False, reflections=False, samples=0, slices=14,
-                          stacks=9, floor_grid=0.5, preset="veryfast", crf=23),
+    "fast": RenderQuality("fast", shadows=False, reflections=False, samples=0, slices=10,
+                          stacks=6, floor_grid=0.5, floor_texture=False, preset="veryfast", crf=23),
     "high": RenderQuality("high", shadows=True, reflections=True, samples=4, slices=28,
-                          stacks=16, floor_grid=None, preset="medium", crf=20),
+                          stacks=16, floor_grid=None, floor_texture=True,
+                          preset="medium", crf=20),
 }
 
 
@@ -78,6 +83,12 @@ def render_model(model: mujoco.MjModel, q: RenderQuality, width: int,
     if q.floor_grid is not None:
         planes = (m.geom_type == mujoco.mjtGeom.mjGEOM_PLANE) & (m.geom_bodyid == 0)
         m.geom_size[planes, 2] = q.floor_grid
+    if not q.floor_texture:
+        planes = (m.geom_type == mujoco.mjtGeom.mjGEOM_PLANE) & (m.geom_bodyid == 0)
+        for g in np.flatnonzero(planes):
+            if m.geom_matid[g] >= 0:
+                m.geom_rgba[g] = m.mat_rgba[m.geom_matid[g]] * (0.78, 0.80, 0.83, 1.0)
+                m.geom_matid[g] = -1
     if not q.shadows:
         m.vis.quality.shadowsize = 1  # no shadow map to allocate and clear
     m.vis.global_.offwidth = max(width, 1)

@@ -5,6 +5,7 @@ names) and returns a take in H-Anim joints and axes; ``gesture_to_bvh`` writes
 a take as a plain BVH file on the H-Anim skeleton.
 """
 
+from .body import clip_body_profile
 from .convert import (
     DEFAULT_FRAMERATE,
     Conversion,
@@ -13,7 +14,7 @@ from .convert import (
     detect_first_frame,
     selection_joints,
 )
-from .errors import BvhFormatError, BvhSkeletonError
+from .errors import BvhBodyError, BvhFormatError, BvhSkeletonError
 from .mapping import BodyMap, SegmentSource, detect_body
 from .reader import BvhClip, BvhJoint, parse_bvh, read_bvh
 from .rest_pose import RestAlignment, align_rest
@@ -22,6 +23,7 @@ from .writer import format_bvh, gesture_to_bvh
 __all__ = [
     "DEFAULT_FRAMERATE",
     "BodyMap",
+    "BvhBodyError",
     "BvhClip",
     "BvhFormatError",
     "BvhJoint",
@@ -31,6 +33,7 @@ __all__ = [
     "SegmentSource",
     "align_rest",
     "bvh_to_gesture",
+    "clip_body_profile",
     "convert_clip",
     "detect_body",
     "detect_first_frame",

@@ -40,3 +40,10 @@ class BvhSkeletonError(GestureLabError, ValueError):
         self.path = path
         self.detail = message
         super().__init__(f"{path}: {message}")
+
+
+class BvhBodyError(BvhSkeletonError):
+    """A skeleton whose measured body is not a plausible adult's (see ``clip_body_profile``).
+
+    The message gives the measured numbers and the unit they were read in.
+    """

@@ -33,12 +33,14 @@ def library(tmp_path_factory):
     return d
 
 
-@pytest.fixture(autouse=True)
+@pytest.fixture(scope="module", autouse=True)
 def needs_gl():
     try:
-        gl.choose_backend()
+        why = gl.probe_backend(gl.choose_backend())
     except GLUnavailableError as e:
-        pytest.skip(str(e))
+        why = str(e)
+    if why is not None:
+        pytest.skip(f"no offscreen OpenGL: {why}")
 
 
 def test_a_passing_take_gives_an_mp4_a_sheet_and_exit_0(library, tmp_path, capsys):

@@ -76,3 +76,55 @@ def test_the_context_closes_twice_and_refuses_use_after(humanoid):
     assert ctx.mjr is None
     with pytest.raises(RenderError, match="closed"):
         ctx.make_current()
+
+
+_RENDER_IN_CHILD = """
+import os, sys
+sys.path.insert(0, sys.argv[1])
+from model.humanoid import build_humanoid
+from simulate.render import choose_backend, layout_for, render_frames
+from tests.takes import min_jerk, rot, take
+g = take({"r_shoulder": rot([-1, 0, 0], min_jerk(3, 0, 2, 30.0))})
+frames = list(render_frames(g, build_humanoid(), layout=layout_for(160, 120)))
+print(choose_backend(), len(frames), frames[0].shape, int(frames[0].max()))
+"""
+
+
+def _child(env_changes: dict[str, str | None]) -> tuple[int, str, str]:
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = dict(os.environ)
+    for k, v in env_changes.items():
+        if v is None:
+            env.pop(k, None)
+        else:
+            env[k] = v
+    root = str(Path(__file__).resolve().parents[1])
+    p = subprocess.run([sys.executable, "-c", _RENDER_IN_CHILD, root], env=env,
+                       capture_output=True, text=True, timeout=120, check=False)
+    return p.returncode, p.stdout.strip(), p.stderr.strip()
+
+
+def test_with_mujoco_gl_unset_a_take_renders_through_the_chosen_backend():
+    if gl.probe_backend("egl") is not None and gl.probe_backend("osmesa") is not None:
+        pytest.skip("neither EGL nor OSMesa works on this machine")
+    rc, out, err = _child({"MUJOCO_GL": None, "PYOPENGL_PLATFORM": None})
+    assert rc == 0, err
+    backend, n, *_ = out.split()
+    assert backend in ("egl", "osmesa") and n == "3"
+    assert "(120, 160, 3)" in out and not out.endswith(" 0")
+
+
+def test_broken_egl_falls_back_to_osmesa():
+    import ctypes.util
+
+    if ctypes.util.find_library("OSMesa") is None:
+        pytest.skip("OSMesa is not installed (Debian: libosmesa6)")
+    # libglvnd finds no EGL vendor: EGL fails the way it does on a machine without Mesa's EGL.
+    rc, out, err = _child({"MUJOCO_GL": None, "PYOPENGL_PLATFORM": None,
+                           "__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent/egl_vendor.json"})
+    assert rc == 0, err
+    assert out.split()[0] == "osmesa"

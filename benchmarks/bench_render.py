@@ -29,7 +29,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
 
 from model.gesture import make_gesture  # noqa: E402
 from model.gst import read_gst  # noqa: E402

@@ -80,6 +80,11 @@ def get_argument_parser(optional: bool = True) -> argparse.ArgumentParser:
 
     add_retarget_arguments(r)
 
+    rr = sub.add_parser("render", help="render takes to mp4 previews with their findings")
+    from .commands_render import add_render_arguments
+
+    add_render_arguments(rr)
+
     b = sub.add_parser("blend", help="make a new take anywhere in a gesture's parameter space "
                        "by interpolating its takes")
     from .commands_blend import add_blend_arguments
@@ -141,6 +146,10 @@ def _dispatch(args: argparse.Namespace) -> int:
         return run_info(args)
     if args.command == "model":
         return _run_model(args)
+    if args.command == "render":
+        from .commands_render import run_render
+
+        return run_render(args)
     if args.command == "blend":
         from .commands_blend import run_blend
 

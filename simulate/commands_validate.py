@@ -56,6 +56,12 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--blend-grid", type=_grid, default=None, metavar="N",
                    help="for gestures of several takes: check blends at N points per parameter "
                    "(default: the settings' [blend] grid_points, 5; 0 turns it off)")
+    p.add_argument("--render", nargs="?", const="renders", default=None, metavar="DIR",
+                   help="also write an mp4 preview and a contact sheet per take into DIR "
+                   "(default renders/)")
+    from .commands_render import add_render_arguments
+
+    add_render_arguments(p, paths=False)
     p.add_argument("--performer", metavar="BODY", help="body profile (TOML, or a bundled name) "
                    "of the person recorded: adds the limb_length check")
     p.add_argument("--avatar", metavar="BODY", help="body profile of the avatar that performs "
@@ -162,6 +168,15 @@ def run_validate(args: argparse.Namespace) -> int:
                 print(f"gesturelab: {r.error}", file=sys.stderr)
             print(format_take(r))
         print(format_summary(reports))
+    if args.render is not None:
+        from .commands_render import render_validated
+
+        by_path = {f: profiles[root] for f, root in zip(found.files, found.roots, strict=True)}
+        try:
+            render_validated([(r, None) for r in reports], args, by_path)
+        except GestureLabError as e:
+            print(f"gesturelab: {e}", file=sys.stderr)
+            return EXIT_BAD_INPUT
     settings = next(iter(profiles.values())).to_dict() if profiles else None
     if args.json:
         text = to_json(reports, settings)

@@ -143,6 +143,30 @@ def _read_bvh_report(path: str) -> tuple[TakeReport, Gesture | None]:
                       joints=g.joints, notes=("imported from BVH (arms, 50 Hz)",)), g
 
 
+def performer_humanoid(path: str) -> tuple[Humanoid, str]:
+    """The humanoid of the person a BVH clip recorded: their stature and arm lengths.
+
+    A real person's motion is checked on a body of their proportions (on the
+    default avatar, hands that rested on a shorter performer's belly or thigh
+    would go into it: that is the ``limb_length`` question, not plausibility).
+    Only what a BVH rig measures reliably is used: the stature and the upper
+    arm and forearm lengths; rigs put their shoulder joints well inside the
+    anatomical ones, so the shoulder breadth stays the default body's.
+    """
+    from capture.bvh import clip_body_profile
+
+    from model.body import BodyProfile
+
+    measured = clip_body_profile(path)
+    keep = {k: v for k, v in measured.segments.items()
+            if k[2:] in ("upperarm", "forearm") and k[:2] in ("l_", "r_")}
+    body = BodyProfile(measured.stature, measured.mass, measured.sex, keep, path)
+    h = build_humanoid(body.skeleton(), mass=body.mass, sex=body.sex)  # type: ignore[arg-type]
+    arms = ", ".join(f"{k} {v:.3f} m" for k, v in sorted(keep.items()))
+    return h, (f"checked on the performer's measured body: stature {body.stature:.2f} m, {arms} "
+               f"(give --avatar to check it on another)")
+
+
 def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",
                   checks: Sequence[str] = TAKE_CHECKS, performer: str | None = None,
                   avatar: str | None = None) -> TakeReport:
@@ -157,12 +181,17 @@ def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz
     report, g = read_take_report(path, order=order)
     if g is None:
         return report
-    humanoid = humanoid_for(profile, avatar)
+    notes: tuple[str, ...] = ()
+    if avatar is None and path.lower().endswith(".bvh"):
+        humanoid, note = performer_humanoid(path)
+        notes = (note,)
+    else:
+        humanoid = humanoid_for(profile, avatar)
     findings = check_gesture(g, humanoid, profile, checks)
     if performer is not None or avatar is not None:
         findings = sorted(findings + check_limb_length(g, humanoid_for(profile, performer),
                                                        humanoid, profile["limb_length"]),
                           key=Finding.sort_key)
-    notes = report.notes + tuple(unmodelled_notes(g, humanoid))
+    notes = report.notes + notes + tuple(unmodelled_notes(g, humanoid))
     return replace(report, findings=tuple(findings), notes=notes,
                    profile_sources=profile.sources)

@@ -36,6 +36,7 @@ from model import quaternion as quat
 from model.gesture import Gesture
 from model.humanoid import Humanoid
 
+from .checks.joint_limit import shoulder_elevation_limit
 from .checks.limb_length import _TRUNK, _chest, _geoms_of, _subtree, nearest_distance
 from .checks.ranges import frame_ranges
 
@@ -96,8 +97,7 @@ def _project(name: str, q: np.ndarray, limits: Mapping) -> np.ndarray:
         d = quat.rotate(q, DOWN)
         elevation = np.degrees(np.arccos(np.clip(-d[1], -1.0, 1.0)))
         plane = np.degrees(np.arctan2(d[0] * side, d[2]))
-        lim = np.interp(plane, limits["shoulder_plane_deg"], limits["shoulder_elevation_deg"],
-                        period=360.0)
+        lim = float(shoulder_elevation_limit(np.array(plane), np.array(elevation), limits))
         swing, twist = quat.swing_twist(q, DOWN)
         if elevation > lim:
             rv = quat.rotation_vector(swing)

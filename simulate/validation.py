@@ -74,7 +74,8 @@ def check_gesture(g: Gesture, humanoid: Humanoid, profile: Profile,
     needs_dynamics = "torque" in checks or "tracking" in checks
     if needs_contacts or needs_dynamics:
         t = profile["torque"]
-        depth = min(float(profile["self_collision"]["max_depth_cm"]),
+        sc = profile["self_collision"]
+        depth = min(float(sc["max_depth_cm"]), float(sc["trunk_depth_cm"]),
                     float(profile["ground"]["max_depth_cm"])) / 100.0
         pb = play(g, humanoid, window_s=float(t["smoothing_window_s"]),
                   order=int(t["smoothing_order"]), min_depth=depth, contacts=needs_contacts,
@@ -83,12 +84,16 @@ def check_gesture(g: Gesture, humanoid: Humanoid, profile: Profile,
             found += check_torques(pb.torque, humanoid, t)
         if "self_collision" in checks:
             found += check_self_collision(pb.contacts, g.n_frames, humanoid,
-                                          profile["self_collision"])
+                                          profile["self_collision"], g.joints)
         if "ground" in checks:
             found += check_ground(pb.contacts, g.n_frames, humanoid, profile["ground"])
         if "tracking" in checks and g.n_frames > 1:
             result = simulate_tracking(g, humanoid, pb.torque, profile["tracking"], t)
-            found += check_tracking(result, profile["tracking"])
+            glitches: dict[str, list[tuple[int, int]]] = {}
+            for f in found:
+                if f.check == "spike":
+                    glitches.setdefault(f.where, []).append((f.first_frame, f.last_frame))
+            found += check_tracking(result, profile["tracking"], glitches)
     return sorted(found, key=Finding.sort_key)
 
 

@@ -43,7 +43,7 @@ def test_the_cross_gestures_takes_pass_but_its_blend_space_has_a_failing_region(
     assert (f.check, f.severity, f.unit) == ("blend", "error", "cm")
     assert f.value > f.limit == 2.0
     # The middle of height fails at every speed; the recorded heights 0 and 1 do not.
-    assert f.message.startswith("speed 0-1 x height 0.25-0.75: self_collision ")
+    assert f.message.startswith("speed 0-1 x height 0.25-0.5: self_collision ")
     assert "forearm" in f.message or "hand" in f.message
     assert "although the recorded takes pass" in f.message
 

@@ -55,42 +55,44 @@ def test_elbow_flexion_matches_mujocos_angle_between_the_bones(humanoid, rng):
 
 
 def test_shoulder_limit_depends_on_the_plane_of_elevation():
-    # Extension (backwards) 80 deg: beyond 60 + 10. Flexion (forwards) 80 deg: fine.
-    back = take({"r_shoulder": rot([1, 0, 0], plateau(N, 30, 60, 80.0))})
-    fwd = take({"r_shoulder": rot([-1, 0, 0], plateau(N, 30, 60, 80.0))})
+    # Extension (backwards) 90 deg: beyond 70 + 10. Flexion (forwards) 90 deg: fine.
+    back = take({"r_shoulder": rot([1, 0, 0], plateau(N, 30, 60, 90.0))})
+    fwd = take({"r_shoulder": rot([-1, 0, 0], plateau(N, 30, 60, 90.0))})
     (f,) = limit_findings(back)
-    assert f.where == "r_shoulder" and "elevated 80 deg" in f.message
+    assert f.where == "r_shoulder" and "elevated 90 deg" in f.message
     assert "in the 180 deg plane of elevation" in f.message or "-180 deg plane" in f.message
     assert limit_findings(fwd) == []
-    # Abduction to the side 170 deg is within 180: fine; on the left it mirrors.
+    # Overhead every plane is reachable: flexed 185 deg (tipped 5 deg backwards) is fine.
+    assert limit_findings(take({"r_shoulder": rot([-1, 0, 0], plateau(N, 30, 60, 185.0))})) == []
+    # Abduction to the side 170 deg is within 188: fine; on the left it mirrors.
     assert limit_findings(take({"r_shoulder": rot([0, 0, -1], plateau(N, 30, 60, 170.0)),
                                 "l_shoulder": rot([0, 0, 1], plateau(N, 30, 60, 170.0))})) == []
 
 
 def test_shoulder_rotation_limit_depends_on_elevation():
-    # External rotation 105 deg: beyond 90 + 10 with the arm at the side...
-    side = take({"r_shoulder": rot([0, -1, 0], plateau(N, 30, 60, 105.0))})
+    # External rotation 125 deg: beyond 108 + 10 with the arm at the side...
+    side = take({"r_shoulder": rot([0, -1, 0], plateau(N, 30, 60, 125.0))})
     (f,) = limit_findings(side)
-    assert "externally rotated 105 deg" in f.message and "at 0 deg elevation" in f.message
-    # ... but within 115 + 10 with the arm abducted 90 deg.
+    assert "externally rotated 125 deg" in f.message and "at 0 deg elevation" in f.message
+    # ... but within 125 + 10 with the arm abducted 90 deg.
     abducted = quat.multiply(rot([0, 0, -1], np.full(N, 90.0)),
-                             rot([0, -1, 0], plateau(N, 30, 60, 105.0)))
+                             rot([0, -1, 0], plateau(N, 30, 60, 125.0)))
     assert limit_findings(take({"r_shoulder": abducted})) == []
     # Internal rotation on the left is the mirror twist.
-    (g,) = limit_findings(take({"l_shoulder": rot([0, -1, 0], plateau(N, 30, 60, 95.0))}))
-    assert "internally rotated 95 deg" in g.message
+    (g,) = limit_findings(take({"l_shoulder": rot([0, -1, 0], plateau(N, 30, 60, 110.0))}))
+    assert "internally rotated 110 deg" in g.message
 
 
 def test_wrist_flexion_extension_and_deviation():
-    flex = take({"r_wrist": rot([0, 0, 1], plateau(N, 30, 60, 95.0))})  # towards the palm
+    flex = take({"r_wrist": rot([0, 0, 1], plateau(N, 30, 60, 108.0))})  # towards the palm
     (f,) = limit_findings(flex)
-    assert "r_wrist flexed 95 deg" in f.message
-    assert limit_findings(take({"r_wrist": rot([0, 0, 1], plateau(N, 30, 60, 88.0))})) == []
-    ext = take({"l_wrist": rot([0, 0, 1], plateau(N, 30, 60, 85.0))})  # left: +Z is extension
+    assert "r_wrist flexed 108 deg" in f.message
+    assert limit_findings(take({"r_wrist": rot([0, 0, 1], plateau(N, 30, 60, 100.0))})) == []
+    ext = take({"l_wrist": rot([0, 0, 1], plateau(N, 30, 60, 100.0))})  # left: +Z is extension
     (e,) = limit_findings(ext)
-    assert "l_wrist extended 85 deg" in e.message
-    (u,) = limit_findings(take({"r_wrist": rot([1, 0, 0], plateau(N, 30, 60, 45.0))}))
-    assert "ulnarly deviated 45 deg" in u.message
+    assert "l_wrist extended 100 deg" in e.message
+    (u,) = limit_findings(take({"r_wrist": rot([1, 0, 0], plateau(N, 30, 60, 55.0))}))
+    assert "ulnarly deviated 55 deg" in u.message
 
 
 def test_forearm_pronation_lives_in_the_elbow():

@@ -45,14 +45,27 @@ def test_a_glitch_is_a_spike_at_its_frame():
     g = smooth_take()
     q = g.rotations[:, 0].copy()
     q[40] = quat.multiply(q[40], rot([0, 0, 1], 30.0))
-    (f,) = check_spikes(take({"r_elbow": q}), P["spike"])
+    (f,) = errors(check_spikes(take({"r_elbow": q}), P["spike"]))
     assert (f.check, f.where, f.first_frame, f.last_frame) == ("spike", "r_elbow", 40, 40)
     assert f.value == pytest.approx(30.0, abs=1.5)
     assert "jumps 30 deg away and back at frame 40" in f.message
     # Two frames off the path are one spike of two frames.
     q[41] = quat.multiply(q[41], rot([0, 0, 1], 25.0))
-    (f,) = check_spikes(take({"r_elbow": q}), P["spike"])
+    (f,) = errors(check_spikes(take({"r_elbow": q}), P["spike"]))
     assert (f.first_frame, f.last_frame) == (40, 41)
+
+
+def errors(found):
+    return [f for f in found if f.severity == "error"]
+
+
+def test_a_twist_only_glitch_warns():
+    """A jump about the long axis alone does not move the segment: real capture is full of them."""
+    q = smooth_take().rotations[:, 0].copy()
+    q[40] = quat.multiply(q[40], rot([0, -1, 0], 30.0))  # about the forearm's own axis
+    (f,) = check_spikes(take({"r_elbow": q}), P["spike"])
+    assert (f.severity, f.first_frame, f.last_frame) == ("warning", 40, 40)
+    assert "r_elbow twist jumps 30 deg away and back at frame 40" in f.message
 
 
 def test_small_wobble_and_real_fast_motion_are_not_spikes():

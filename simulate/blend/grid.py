@@ -7,7 +7,7 @@ combination), blends a take at each point, runs every per-take check on it,
 and reports each **region** of neighbouring sample points where a check
 fails although no recorded take fails it there (at that joint or segment
 pair), naming the worst place and the others, e.g.
-``speed 0-1 x height 0.25-0.75: self_collision l_hand/r_hand (also ...)``.
+``speed 0-1 x height 0.25-0.5: self_collision l_hand/r_hand (also ...)``.
 
 Sample points that coincide with a recorded take are that take (a blend there
 reproduces it), so they are not blended again: they carry the take's own findings.

@@ -5,7 +5,8 @@ grandparent; the trunk's own parts; the fingers of one hand) are excluded in
 the humanoid itself (``model.humanoid``). Touching is allowed, and so is a
 shallow penetration (soft tissue); deeper than the profile's ``max_depth_cm``
 is a finding, reported per segment pair and run of frames with the deepest
-penetration.
+penetration. A limb against the trunk or a thigh (soft tissue, and shapes that
+stand in for another person's) has its own, deeper limit, ``trunk_depth_cm``.
 """
 
 from __future__ import annotations
@@ -34,10 +35,35 @@ def _depth_series(contacts: tuple[Contact, ...], n_frames: int,
     return dict(series)
 
 
+#: Soft, compressible segments, whose shapes stand in for bodies of other shapes.
+TRUNK_SEGMENTS = frozenset({"sacrum", "pelvis", "l5", "l3", "l1", "t10", "t6", "t1",
+                            "l_thigh", "r_thigh"})
+
+
+def unlisted_finger_segments(humanoid: Humanoid, joints: tuple[str, ...]) -> set[str]:
+    """Finger segments of the hands whose fingers the take does not move at all."""
+    sk = humanoid.skeleton
+    listed = {sk.canonical(j) for j in joints if j in sk}
+    out = set()
+    for side in ("l", "r"):
+        fingers = [j for j in sk.joints if j.segment.startswith(f"{side}_")
+                   and ("carpal_" in j.segment or "metacarpal" in j.segment)]
+        if not any(j.name in listed for j in fingers):
+            out |= {j.segment for j in fingers}
+    return out
+
+
 def check_self_collision(contacts: tuple[Contact, ...], n_frames: int, humanoid: Humanoid,
-                         settings: Mapping) -> list[Finding]:
-    """One finding per segment pair and run of frames deeper than ``max_depth_cm``."""
+                         settings: Mapping, joints: tuple[str, ...] = ()) -> list[Finding]:
+    """One finding per segment pair and run of frames deeper than the pair's limit.
+
+    Args:
+        joints: the take's joints; unless ``judge_unlisted_fingers``, the finger
+            segments of a hand whose fingers the take does not move are not judged.
+    """
     m = humanoid.model
+    skip = set() if settings["judge_unlisted_fingers"] else unlisted_finger_segments(
+        humanoid, joints)
 
     def body_name(b: int) -> str:
         return mujoco_name(m, b)
@@ -46,12 +72,15 @@ def check_self_collision(contacts: tuple[Contact, ...], n_frames: int, humanoid:
         if c.body1 == 0 or c.body2 == 0:
             return None
         a, b = sorted((body_name(c.body1), body_name(c.body2)))
+        if a in skip or b in skip:
+            return None
         return (a, b)
 
-    limit = float(settings["max_depth_cm"])
     out: list[Finding] = []
     for (a, b), depth in sorted(_depth_series(contacts, n_frames, key).items()):
         cm = depth * 100.0
+        trunk = (a in TRUNK_SEGMENTS) != (b in TRUNK_SEGMENTS)
+        limit = float(settings["trunk_depth_cm" if trunk else "max_depth_cm"])
 
         def message(worst, lim, f0, f1, w, a=a, b=b):
             return (f"{a} and {b} interpenetrate by {worst:.1f} cm at {span(f0, f1)} "

@@ -95,8 +95,7 @@ def _ball(joint: str, q: np.ndarray, s: Mapping, kind: str) -> list[Measure]:
     m = float(s["margin_deg"])
     ctx = tuple(f"in the {p:.0f} deg plane of elevation" for p in plane)
     if kind == "shoulder":
-        elev_lim = np.interp(plane, s["shoulder_plane_deg"], s["shoulder_elevation_deg"],
-                             period=360.0)
+        elev_lim = shoulder_elevation_limit(plane, elevation, s)
         er = np.interp(elevation, s["shoulder_twist_elevation_deg"],
                        s["shoulder_external_rotation_deg"])
         ir = np.interp(elevation, s["shoulder_twist_elevation_deg"],
@@ -113,6 +112,18 @@ def _ball(joint: str, q: np.ndarray, s: Mapping, kind: str) -> list[Measure]:
         Measure(joint, "externally rotated", "internally rotated", external, er + m, ir + m,
                 context=tctx),
     ]
+
+
+def shoulder_elevation_limit(plane: np.ndarray, elevation: np.ndarray,
+                             s: Mapping) -> np.ndarray:
+    """The shoulder's elevation limit [deg] in each plane of elevation [deg].
+
+    Overhead (elevation at least ``shoulder_overhead_deg``) every plane meets
+    and every direction is reachable: the limit is the table's largest.
+    """
+    lim = np.interp(plane, s["shoulder_plane_deg"], s["shoulder_elevation_deg"], period=360.0)
+    top = float(max(s["shoulder_elevation_deg"]))
+    return np.where(np.asarray(elevation) >= float(s["shoulder_overhead_deg"]), top, lim)
 
 
 def _hinge(joint: str, q: np.ndarray, axis_index: int, flex_sign: float, flex: float,

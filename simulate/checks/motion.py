@@ -74,29 +74,52 @@ def check_angular_velocity(g: Gesture, settings: Mapping) -> list[Finding]:
     return out
 
 
+def _vector_angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Angles [rad] between unit vectors (..., 3)."""
+    return np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, axis=-1))
+
+
+def _vector_slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+    """Points a fraction ``t`` along the great circle from unit vectors a to b (..., 3)."""
+    theta = _vector_angle(a, b)[..., None]
+    s = np.sin(theta)
+    small = s < 1e-9
+    wa = np.where(small, 1.0 - t, np.sin((1.0 - t) * theta) / np.where(small, 1.0, s))
+    wb = np.where(small, t, np.sin(t * theta) / np.where(small, 1.0, s))
+    out = wa * a + wb * b
+    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+
+
 def spike_excursions(q: np.ndarray, max_frames: int, ratio: float) -> np.ndarray:
     """How far each frame jumps away from its surroundings and back [deg], shape (frames,).
 
-    For every window of 1 to ``max_frames`` frames, the excursion is the largest
-    angle between a frame in the window and the slerp between the frames just
-    before and just after it. It counts only when it is ``ratio`` times larger
-    than both the chord between those two frames and the one-frame steps just
-    outside the window (a jump and a return far beyond what the neighbours show).
+    ``q`` is a series of unit quaternions (T, 4) or of unit vectors (T, 3)
+    (directions: where a segment points). For every window of 1 to
+    ``max_frames`` frames, the excursion of a frame is its angle from the slerp
+    between the frames just before and just after the window. It counts only
+    when the window's largest excursion is ``ratio`` times larger than both the
+    chord between those two frames and the one-frame steps just outside the
+    window (a jump and a return far beyond what the neighbours show).
     """
+    vectors = q.shape[-1] == 3
+    angle = _vector_angle if vectors else quat.angle_between
+
+    def between(a, b, t):
+        return _vector_slerp(a, b, t) if vectors else quat.slerp(a, b, np.full(len(a), t))
+
     f = q.shape[0]
     out = np.zeros(f)
-    steps = quat.angle_between(q[1:], q[:-1])  # steps[i]: frame i -> i+1
+    steps = angle(q[1:], q[:-1])  # steps[i]: frame i -> i+1
     for length in range(1, max_frames + 1):
         b = np.arange(1, f - length) - 1  # frame before the window
         e = b + length + 1  # frame after
         if b.size == 0:
             continue
-        chord = quat.angle_between(q[b], q[e])
+        chord = angle(q[b], q[e])
         before = np.where(b > 0, steps[np.maximum(b - 1, 0)], 0.0)
         after = np.where(e < f - 1, steps[np.minimum(e, f - 2)], 0.0)
-        dev = np.stack([quat.angle_between(
-            q[b + k], quat.slerp(q[b], q[e], np.full(b.size, k / (length + 1))))
-            for k in range(1, length + 1)])  # (length, windows)
+        dev = np.stack([angle(q[b + k], between(q[b], q[e], k / (length + 1)))
+                        for k in range(1, length + 1)])  # (length, windows)
         excursion = dev.max(axis=0)
         ok = excursion >= ratio * np.maximum(chord, np.maximum(before, after))
         for k in range(1, length + 1):
@@ -106,17 +129,28 @@ def spike_excursions(q: np.ndarray, max_frames: int, ratio: float) -> np.ndarray
 
 
 def check_spikes(g: Gesture, settings: Mapping) -> list[Finding]:
-    """Sensor glitches: a joint that jumps away and comes back within a few frames."""
+    """Sensor glitches: a joint that jumps away and comes back within a few frames.
+
+    Where the segment points (its direction) and the twist about its long axis
+    are looked at apart: a glitch of the twist alone is invisible in the segment's
+    direction and common in real capture, so it has its own severity.
+    """
     out: list[Finding] = []
     limit = float(settings["min_excursion_deg"])
     for j, name in enumerate(g.joints):
-        exc = spike_excursions(g.rotations[:, j], int(settings["max_frames"]),
-                               float(settings["reversal_ratio"]))
-        for a, b in frame_ranges(exc >= limit):
-            w = a + int(np.argmax(exc[a:b + 1]))
-            out.append(Finding(
-                check="spike", severity=settings["severity"], where=name, first_frame=a,
-                last_frame=b, value=float(exc[w]), limit=limit, unit="deg", worst_frame=w,
-                message=(f"{name} jumps {exc[w]:.0f} deg away and back at {span(a, b)} (a sensor "
-                         f"glitch; limit {limit:.0f} deg)")))
+        axis = long_axis(name)
+        direction = quat.rotate(g.rotations[:, j], axis)
+        _, twist = quat.swing_twist(g.rotations[:, j], axis)
+        twist_q = quat.from_axis_angle(np.broadcast_to(axis, (g.n_frames, 3)), twist)
+        for what, series, sev in (("", direction, settings["severity"]),
+                                  ("twist ", twist_q, settings["twist_severity"])):
+            exc = spike_excursions(series, int(settings["max_frames"]),
+                                   float(settings["reversal_ratio"]))
+            for a, b in frame_ranges(exc >= limit):
+                w = a + int(np.argmax(exc[a:b + 1]))
+                out.append(Finding(
+                    check="spike", severity=sev, where=name, first_frame=a, last_frame=b,
+                    value=float(exc[w]), limit=limit, unit="deg", worst_frame=w,
+                    message=(f"{name} {what}jumps {exc[w]:.0f} deg away and back at "
+                             f"{span(a, b)} (a sensor glitch; limit {limit:.0f} deg)")))
     return out

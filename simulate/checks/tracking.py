@@ -160,12 +160,21 @@ def simulate_tracking(g: Gesture, humanoid: Humanoid, feedforward: np.ndarray,
     return TrackingResult(joints, error, saturated, (g.n_frames - 1) * n_sub)
 
 
-def check_tracking(result: TrackingResult, settings: Mapping) -> list[Finding]:
-    """Runs of frames where the simulated body falls behind the take."""
+def check_tracking(result: TrackingResult, settings: Mapping,
+                   glitches: Mapping[str, list[tuple[int, int]]] | None = None) -> list[Finding]:
+    """Runs of frames where the simulated body falls behind the take.
+
+    Args:
+        glitches: per joint, frame ranges already reported as ``spike``: no body
+            follows a sensor glitch, and saying so again would report one defect
+            twice, so the lag during a glitch (and three frames after) is not counted.
+    """
     out: list[Finding] = []
     limit = float(settings["max_error_deg"])
     for i, j in enumerate(result.joints):
-        err = result.error_deg[:, i]
+        err = result.error_deg[:, i].copy()
+        for a, b in (glitches or {}).get(j, ()):
+            err[a:b + 4] = 0.0
         sat = result.saturated[:, i]
 
         def message(worst, lim, f0, f1, w, j=j, sat=sat):

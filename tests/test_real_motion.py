@@ -1,0 +1,52 @@
+"""Real human motion passes: the motion-capture clips in shared/mocap, imported and validated.
+
+The clips are checked as `validate` checks them: imported (arms, 50 Hz) and
+played on a body of the performer's measured stature and arm lengths.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from simulate.cli import validate_main
+
+from .conftest import MOCAP
+
+CLIPS = sorted(MOCAP.rglob("*.bvh")) if MOCAP.is_dir() else []
+needs_mocap = pytest.mark.skipif(not CLIPS, reason=f"no motion capture clips in {MOCAP}")
+
+#: One clip has a stretch its own rotations make impossible: in CMU 05_14 the
+#: right humerus turns about 180 deg while the elbow bends backwards (the
+#: file's own shoulder and hand rotations, frames 70-104 at 50 Hz; see
+#: tests/test_bvh_twist.py). That is a capture artefact, and it is found.
+KNOWN_DEFECTS = {"cmu_daz_05_14": ({"r_shoulder", "r_elbow", "r_wrist"}, 70, 104)}
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mocap") / "mocap.json"
+    validate_main([str(MOCAP), "--json", str(out), "--jobs", "2"])
+    return json.loads(out.read_text())
+
+
+@needs_mocap
+def test_every_clip_reads(report):
+    assert report["summary"]["takes"] == len(CLIPS)
+    assert report["summary"]["unreadable"] == 0
+    for take in report["takes"]:
+        assert any("checked on the performer's measured body" in n for n in take["notes"])
+
+
+@needs_mocap
+def test_real_people_raise_no_error_but_the_known_capture_defect(report):
+    for take in report["takes"]:
+        errors = [f for f in take["findings"] if f["severity"] == "error"]
+        if take["name"] in KNOWN_DEFECTS:
+            joints, first, last = KNOWN_DEFECTS[take["name"]]
+            assert errors, "the defect must be found"
+            for f in errors:
+                assert f["where"] in joints and first <= f["first_frame"] <= f["last_frame"] <= last, f
+            continue
+        assert errors == [], (take["name"], [f["message"] for f in errors])

@@ -36,6 +36,12 @@ def add_render_arguments(p: argparse.ArgumentParser, *, paths: bool = True) -> N
                        help="the files store quaternions as x, y, z, w (default w, x, y, z)")
         p.add_argument("--profile", metavar="FILE",
                        help="settings (TOML) over the default and the library's gesturelab.toml")
+        p.add_argument("--performer", metavar="BODY", help="with --avatar: render the take on "
+                       "the performer's body and on the avatar's, side by side")
+        p.add_argument("--avatar", metavar="BODY", help="the avatar's body profile (TOML or a "
+                       "bundled name)")
+        p.add_argument("--retargeted", metavar="FILE", help="with --performer/--avatar: a third "
+                       "panel, this take (from `gesturelab retarget`) on the avatar")
     p.add_argument("--size", type=_size, default=(640, 480), metavar="WxH",
                    help="frame size in pixels, even numbers (default 640x480)")
     p.add_argument("--quality", choices=("fast", "high"), default="fast",
@@ -67,6 +73,8 @@ def _run(args: argparse.Namespace) -> int:
     from .validation import check_gesture, humanoid_for, read_take_report, unmodelled_notes
 
     backend = choose_backend()  # fail fast, before validating anything
+    if getattr(args, "performer", None) or getattr(args, "avatar", None):
+        return _run_side_by_side(args, backend)
     found = discover(args.paths)
     order = "xyzw" if getattr(args, "xyzw", False) else "wxyz"
     for path, why in found.problems:
@@ -94,6 +102,55 @@ def _run(args: argparse.Namespace) -> int:
     if found.problems or any(r.verdict == "unreadable" for r in reports):
         return EXIT_BAD_INPUT
     return EXIT_IMPLAUSIBLE if any(t.verdict == "fail" for t in done) else EXIT_OK
+
+
+def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
+    """``render TAKE --performer P --avatar A [--retargeted R]``: one mp4 per take."""
+    from .checks.limb_length import compare, snapshot
+    from .render.names import output_path, safe_stem
+    from .render.quality import quality
+    from .render.side_by_side import Panel, render_side_by_side
+    from .settings import profile_for
+    from .validation import check_gesture, humanoid_for, read_take_report
+
+    if not (args.performer and args.avatar):
+        print("gesturelab: render: --performer and --avatar go together", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    retargeted = None
+    if args.retargeted:
+        r, retargeted = read_take_report(args.retargeted)
+        if retargeted is None:
+            print(f"gesturelab: {r.error}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+    order = "xyzw" if getattr(args, "xyzw", False) else "wxyz"
+    failed = False
+    for path in args.paths:
+        report, g = read_take_report(path, order=order)
+        if g is None:
+            print(f"gesturelab: {report.error}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        prof = profile_for(path, getattr(args, "profile", None))
+        performer, avatar = humanoid_for(prof, args.performer), humanoid_for(prof, args.avatar)
+        base = snapshot(g, performer)
+        panels = []
+        for label, take, body, with_length in (
+                (f"performer: {args.performer}", g, performer, False),
+                (f"avatar: {args.avatar}, rotations copied", g, avatar, True),
+                (f"avatar: {args.avatar}, retargeted", retargeted, avatar, True)):
+            if take is None:
+                continue
+            found = check_gesture(take, body, prof)
+            if with_length:
+                found += compare(base, snapshot(take, body), prof["limb_length"])
+            verdict = "fail" if any(f.severity == "error" for f in found) else "pass"
+            failed |= verdict == "fail" and body is avatar and take is (retargeted or g)
+            panels.append(Panel(label, take, body, tuple(found), verdict))
+        video = output_path(args.out, safe_stem(f"{g.name}_side_by_side"), ".mp4")
+        n = render_side_by_side(panels, video, size=tuple(args.size),
+                                quality=quality(args.quality), backend=backend)
+        print(f"wrote {video} ({n} frames, {len(panels)} panels: "
+              f"{'; '.join(p.label + ' ' + p.verdict for p in panels)})")
+    return EXIT_IMPLAUSIBLE if failed else EXIT_OK
 
 
 def render_validated(items, args: argparse.Namespace, profiles=None, backend: str | None = None):

@@ -1,0 +1,95 @@
+"""Side-by-side videos: one take on the performer's body and on the avatar's.
+
+Each panel is an ordinary validation render (its own fitted camera, its own
+findings in colour, caption and timeline) of one (label, take, body); the
+panels are rendered one after the other, labelled, and put next to each
+other frame by frame. Used by ``gesturelab render TAKE --performer P --avatar A
+[--retargeted R.gst]``, so a person sees what the avatar's proportions change
+and what retargeting gives back.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from PIL import Image, ImageDraw
+
+from model.gesture import Gesture
+from model.humanoid import Humanoid
+
+from ..findings import Finding
+from .frames import render_frames
+from .layout import layout_for
+from .overlay import _font
+from .quality import RenderQuality
+from .video import write_mp4
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One panel: what is shown, on which body, with which findings.
+
+    Attributes:
+        label: the line drawn at its top ("performer: performer_female").
+        gesture: the take it performs.
+        humanoid: the body.
+        findings: shown in colour and on its timeline.
+        verdict: its caption's verdict.
+    """
+
+    label: str
+    gesture: Gesture
+    humanoid: Humanoid
+    findings: tuple[Finding, ...] = ()
+    verdict: str = "pass"
+
+
+def _label(frame: np.ndarray, text: str) -> np.ndarray:
+    img = Image.fromarray(frame)
+    draw = ImageDraw.Draw(img)
+    font = _font(max(12, frame.shape[0] // 28))
+    pad = 4
+    box = draw.textbbox((pad, pad), text, font=font)
+    draw.rectangle((0, 0, box[2] + pad, box[3] + pad), fill=(20, 20, 24))
+    draw.text((pad, pad), text, fill=(240, 240, 240), font=font)
+    return np.asarray(img)
+
+
+def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
+                        quality: RenderQuality, backend: str | None = None) -> list[np.ndarray]:
+    """The combined frames, (height, width, 3) uint8 each, one per take frame.
+
+    Args:
+        size: the whole frame (width, height) [px]; each panel gets an even
+            share of the width.
+    """
+    width, height = size
+    each = (width // len(panels)) // 2 * 2
+    layout = layout_for(each, height)
+    n = max(p.gesture.n_frames for p in panels)
+    columns = []
+    for p in panels:
+        frames = [_label(f, p.label) for f in render_frames(
+            p.gesture, p.humanoid, p.findings, layout=layout, quality=quality,
+            verdict=p.verdict, backend=backend)]
+        frames += [frames[-1]] * (n - len(frames))  # a shorter take holds its last frame
+        columns.append(frames)
+    pad = width - each * len(panels)
+    out = []
+    for i in range(n):
+        row = np.concatenate([c[i] for c in columns], axis=1)
+        if pad:
+            row = np.pad(row, ((0, 0), (0, pad), (0, 0)))
+        out.append(row)
+    return out
+
+
+def render_side_by_side(panels: Sequence[Panel], video: str | os.PathLike[str], *,
+                        size: tuple[int, int], quality: RenderQuality,
+                        backend: str | None = None) -> int:
+    """Write the side-by-side mp4 (atomically); returns the number of frames."""
+    frames = side_by_side_frames(panels, size, quality, backend)
+    return write_mp4(video, frames, panels[0].gesture.framerate, quality=quality)

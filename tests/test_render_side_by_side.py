@@ -1,0 +1,46 @@
+"""Side-by-side videos of a take on the performer's and the avatar's bodies."""
+
+from __future__ import annotations
+
+import imageio.v2 as iio
+import numpy as np
+import pytest
+
+from model.gst import write_gst
+from simulate.cli import main
+
+from .test_render_video import _gl_available
+from .test_retarget import hand_to_chin
+
+pytestmark = pytest.mark.skipif(not _gl_available(), reason="no offscreen OpenGL context")
+
+
+def test_render_performer_avatar_and_retargeted_side_by_side(tmp_path, capsys):
+    src, fixed, out = tmp_path / "think.gst", tmp_path / "fixed.gst", tmp_path / "renders"
+    write_gst(hand_to_chin(), src)
+    assert main(["retarget", str(src), "--performer", "performer_female", "--avatar",
+                 "long_limbs", "--out", str(fixed)]) in (0, 1)
+    capsys.readouterr()
+    assert main(["render", str(src), "--performer", "performer_female", "--avatar", "long_limbs",
+                 "--retargeted", str(fixed), "--size", "480x240", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "3 panels" in text and "rotations copied fail" in text and "retargeted pass" in text
+    video = out / "think_side_by_side.mp4"
+    frames = [f for f in iio.get_reader(video)]
+    assert len(frames) == 70 and frames[0].shape == (240, 480, 3)
+    # The middle panel (the copied rotations) shows the error colour while the hand is
+    # in the head; the left (the performer) does not.
+    mid = frames[38][:, 160:320].astype(int)
+    left = frames[38][:, :160].astype(int)
+
+    def red(img):
+        return int(np.sum((img[..., 0] > 170) & (img[..., 1] < 90) & (img[..., 2] < 90)))
+    assert red(mid) > 20 * max(red(left), 1)
+
+
+def test_side_by_side_needs_both_bodies(tmp_path, capsys):
+    src = tmp_path / "think.gst"
+    write_gst(hand_to_chin(), src)
+    assert main(["render", str(src), "--performer", "performer_female", "--out",
+                 str(tmp_path)]) == 2
+    assert "--performer and --avatar go together" in capsys.readouterr().err

@@ -20,13 +20,14 @@ carry de Leva inertias, the others inertias of their shape.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
 import mujoco
 import numpy as np
 
+from . import model_cache
 from . import quaternion as quat
 from .anthropometry import Sex, limb_inertia, segment_mass_fractions
 from .skeleton import DEFAULT_STATURE, UNMODELLED_HANIM_JOINTS, Skeleton, default_skeleton
@@ -197,17 +198,27 @@ class Humanoid:
         skeleton: the skeleton it was built from.
         mass: total body mass [kg].
         sex: which de Leva table set the masses.
-        spec: the MjSpec it was compiled from (edit a copy, not this one).
+        spec: the MjSpec it was compiled from (edit a copy, not this one), or
+            None when the model came from the compiled-model cache; see
+            :meth:`get_spec`.
         model: the compiled model.
         joints: H-Anim joint names (primary), one ball joint each, in model order.
+        build: the keyword arguments of :func:`build_humanoid` that made it.
     """
 
     skeleton: Skeleton
     mass: float
     sex: Sex
-    spec: mujoco.MjSpec = field(repr=False)
+    spec: mujoco.MjSpec | None = field(repr=False)
     model: mujoco.MjModel = field(repr=False)
     joints: tuple[str, ...] = ()
+    build: Mapping = field(default_factory=dict, repr=False, compare=False)
+
+    def get_spec(self) -> mujoco.MjSpec:
+        """The MjSpec of this humanoid (built again when the model came from the cache)."""
+        if self.spec is not None:
+            return self.spec
+        return build_humanoid(self.skeleton, **self.build, cache=False).spec  # type: ignore
 
     @property
     def segments(self) -> tuple[str, ...]:
@@ -273,12 +284,13 @@ class Humanoid:
 
     def to_xml(self) -> str:
         """The model as MJCF text (loads with ``mujoco.MjModel.from_xml_string``)."""
-        return self.spec.to_xml()
+        return self.get_spec().to_xml()
 
 
 def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MASS,
                    sex: Sex = "male", joint_damping: float = 0.5,
-                   moving: Collection[str] | None = None, collisions: bool = True) -> Humanoid:
+                   moving: Collection[str] | None = None, collisions: bool = True,
+                   cache: bool = True) -> Humanoid:
     """Build and compile the humanoid.
 
     Args:
@@ -291,6 +303,8 @@ def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MA
             their parents (``fusestatic``): a small model for simulation.
         collisions: add the self-collision exclusions (off for simulations
             that run without contacts, where they would stop the fusing).
+        cache: load the compiled model from, and save it to, the compiled-model
+            cache (:mod:`model.model_cache`) when it is on.
 
     Returns:
         The humanoid, with its spec and compiled model.
@@ -299,6 +313,15 @@ def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MA
         raise ValueError(f"mass must be > 0 kg, got {mass}")
     sk = skeleton or default_skeleton(2)
     keep = None if moving is None else {sk.canonical(j) for j in moving}
+    build = dict(mass=float(mass), sex=sex, joint_damping=float(joint_damping),
+                 moving=None if moving is None else tuple(sorted(keep or ())),
+                 collisions=collisions)
+    key = model_cache.key("humanoid", sk, build) if cache else None
+    if key is not None:
+        cached = model_cache.load(key)
+        if cached is not None:
+            names = tuple(j.name for j in sk.joints if keep is None or j.name in keep)
+            return Humanoid(sk, float(mass), sex, None, cached, names, build)
     fractions = segment_mass_fractions(sex, sk)
     spec = mujoco.MjSpec()
     spec.modelname = "gesturelab_hanim"
@@ -368,7 +391,9 @@ def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MA
     if moving is not None:
         spec.compiler.fusestatic = True
     model = spec.compile()
-    return Humanoid(sk, float(mass), sex, spec, model, tuple(joints))
+    if key is not None:
+        model_cache.save(key, model)
+    return Humanoid(sk, float(mass), sex, spec, model, tuple(joints), build)
 
 
 def _set_limb_inertia(body, sk: Skeleton, segment: str, m: float, li) -> None:

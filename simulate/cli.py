@@ -40,29 +40,13 @@ def _add_validate_arguments(p: argparse.ArgumentParser) -> None:
     add_validate_arguments(p)
 
 
-_CORE = ("validate", "info", "model", "retarget", "blend", "render")
-
-
-def get_argument_parser(optional: bool = True) -> argparse.ArgumentParser:
-    """The ``gesturelab`` parser with its subcommands.
-
-    Args:
-        optional: include the subcommands of other packages (capture, ...);
-            `validate` leaves them out to start faster.
-    """
-    parser = _Parser(prog="gesturelab", description="Physics validation for avatar gesture "
-                     "libraries (H-Anim joint quaternions on a MuJoCo humanoid).")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-
-    v = sub.add_parser("validate", help="check takes for human plausibility")
-    _add_validate_arguments(v)
-
-    i = sub.add_parser("info", help="describe takes: name, parameters, frames, joints")
+def _add_info(i: argparse.ArgumentParser) -> None:
     i.add_argument("paths", nargs="+", metavar="PATH", help=".gst files or directories")
     i.add_argument("--xyzw", action="store_true",
                    help="the files store quaternions as x, y, z, w (default w, x, y, z)")
 
-    m = sub.add_parser("model", help="export the MuJoCo humanoid as MJCF")
+
+def _add_model(m: argparse.ArgumentParser) -> None:
     m.add_argument("--xml", required=True, metavar="FILE", help="where to write the MJCF ('-' "
                    "for stdout)")
     m.add_argument("--stature", type=_positive_float, default=None, help="standing height [m]")
@@ -74,24 +58,53 @@ def get_argument_parser(optional: bool = True) -> argparse.ArgumentParser:
     m.add_argument("--profile", metavar="BODY", help="body profile (TOML: stature, mass, sex, "
                    "[segments]) or a bundled name (long_limbs, performer_female, hanim_default)")
 
-    r = sub.add_parser("retarget", help="make a performer's take fit an avatar of other "
-                       "proportions (inverse kinematics)")
+
+def _add_retarget(p: argparse.ArgumentParser) -> None:
     from .commands_retarget import add_retarget_arguments
 
-    add_retarget_arguments(r)
+    add_retarget_arguments(p)
 
-    rr = sub.add_parser("render", help="render takes to mp4 previews with their findings")
+
+def _add_render(p: argparse.ArgumentParser) -> None:
     from .commands_render import add_render_arguments
 
-    add_render_arguments(rr)
+    add_render_arguments(p)
 
-    b = sub.add_parser("blend", help="make a new take anywhere in a gesture's parameter space "
-                       "by interpolating its takes")
+
+def _add_blend(p: argparse.ArgumentParser) -> None:
     from .commands_blend import add_blend_arguments
 
-    add_blend_arguments(b)
+    add_blend_arguments(p)
 
-    if optional:
+
+#: gesturelab's own subcommands: name -> (help, adds the arguments).
+_COMMANDS = {
+    "validate": ("check takes for human plausibility", _add_validate_arguments),
+    "info": ("describe takes: name, parameters, frames, joints", _add_info),
+    "model": ("export the MuJoCo humanoid as MJCF", _add_model),
+    "retarget": ("make a performer's take fit an avatar of other proportions (inverse "
+                 "kinematics)", _add_retarget),
+    "render": ("render takes to mp4 previews with their findings", _add_render),
+    "blend": ("make a new take anywhere in a gesture's parameter space by interpolating its "
+              "takes", _add_blend),
+}
+
+
+def get_argument_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``gesturelab`` parser with its subcommands.
+
+    Args:
+        only: build just this subcommand (what ``main`` does when the command is
+            one of gesturelab's own, so that `validate` starts fast); None builds
+            every subcommand, those of ``capture`` included.
+    """
+    parser = _Parser(prog="gesturelab", description="Physics validation for avatar gesture "
+                     "libraries (H-Anim joint quaternions on a MuJoCo humanoid).")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, (text, adder) in _COMMANDS.items():
+        if only is None or only == name:
+            adder(sub.add_parser(name, help=text))
+    if only is None:
         for _name, adder in _optional_subcommands():
             adder(sub)
     return parser
@@ -118,7 +131,7 @@ def _optional_subcommands():
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``gesturelab``; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = get_argument_parser(optional=not (argv and argv[0] in _CORE))
+    parser = get_argument_parser(only=argv[0] if argv and argv[0] in _COMMANDS else None)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help(sys.stderr)

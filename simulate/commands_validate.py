@@ -81,6 +81,8 @@ def _with_library_findings(reports: list[TakeReport], tasks: list, profiles: dic
     Takes are grouped by library root (each root has its own settings); within a
     root, takes sharing a name are one gesture.
     """
+    if len(tasks) < 2:
+        return reports  # one take is no gesture of several
     order = "xyzw" if args.xyzw else "wxyz"
     by_root: dict[str, list[int]] = {}
     for i, root in enumerate(roots):

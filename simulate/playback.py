@@ -2,10 +2,10 @@
 accelerations, inverse dynamics and contacts, frame by frame.
 
 One pass over the frames does everything the kinematic and inverse-dynamics
-checks need: per frame one ``mj_inverse`` (which computes the kinematics) and
-one ``mj_collision`` on the same data. Contacts are off while the inverse
-dynamics run, so that the floor and self-contact add no forces to the joint
-torques, and on for the collision pass.
+checks need: per frame the kinematics, the inverse dynamics (recursive
+Newton-Euler: the torques ``mj_inverse`` gives on the fixed-root humanoid with
+no contacts, so that the floor and self-contact add no forces to them) and one
+``mj_collision`` on the same data.
 """
 
 from __future__ import annotations
@@ -116,17 +116,22 @@ def play(g: Gesture, humanoid: Humanoid, *, window_s: float = 0.18, order: int =
     found: list[Contact] = []
     body_of_geom = m.geom_bodyid
     flags = m.opt.disableflags
+    rne = np.zeros(m.nv)
+    armature, damping = m.dof_armature, m.dof_damping
     try:
         for i in range(g.n_frames):
             d.qpos[:] = qpos[i]
+            mujoco.mj_kinematics(m, d)
             if dynamics:
+                # What mj_inverse gives with no constraints (tests hold them equal),
+                # without its mass matrix and factorisation: recursive Newton-Euler
+                # for M qacc + bias, plus the armature's inertia and the joints' damping.
                 d.qvel[:] = qvel[i]
                 d.qacc[:] = qacc[i]
-                m.opt.disableflags = flags | _CONTACT
-                mujoco.mj_inverse(m, d)
-                torque[i] = d.qfrc_inverse
-            else:
-                mujoco.mj_kinematics(m, d)
+                mujoco.mj_comPos(m, d)
+                mujoco.mj_comVel(m, d)
+                mujoco.mj_rne(m, d, 1, rne)
+                torque[i] = rne + armature * qacc[i] + damping * qvel[i]
             if contacts:
                 m.opt.disableflags = flags & ~_CONTACT
                 mujoco.mj_collision(m, d)

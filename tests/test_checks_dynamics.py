@@ -107,3 +107,23 @@ def test_more_physics_steps_change_the_tracking_little(humanoid):
     coarse = simulate_tracking(g, humanoid, pb.torque, P["tracking"], P["torque"])
     ref = simulate_tracking(g, humanoid, pb.torque, fine, P["torque"])
     assert np.abs(coarse.error_deg - ref.error_deg).max() < 0.5
+
+
+def test_playback_torques_are_mujocos_inverse_dynamics(humanoid):
+    """The fast recursive Newton-Euler path gives what mj_inverse gives (no contacts)."""
+    import mujoco
+
+    g = flexion(12)
+    pb = play(g, humanoid)
+    m = humanoid.model
+    d = mujoco.MjData(m)
+    flags = m.opt.disableflags
+    m.opt.disableflags = flags | int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    try:
+        for i in (0, 20, 26, 31, 60):
+            d.qpos[:], d.qvel[:], d.qacc[:] = pb.qpos[i], pb.qvel[i], pb.qacc[i]
+            mujoco.mj_inverse(m, d)
+            np.testing.assert_allclose(pb.torque[i], d.qfrc_inverse, atol=1e-9)
+    finally:
+        m.opt.disableflags = flags
+    assert np.abs(pb.torque).max() > 10.0  # the take does load the shoulder

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from model import model_cache
 from model import quaternion as quat
 from model.gesture import Gesture, sample_rotations
 from model.humanoid import Humanoid, build_humanoid
@@ -61,9 +62,15 @@ def tracking_model(humanoid: Humanoid, joints: tuple[str, ...], limits: Mapping[
     at the joint's human limit: the damping part of the joint impedance acts
     at every physics step inside MuJoCo.
     """
+    key = model_cache.key("tracking", humanoid.skeleton, dict(humanoid.build), joints,
+                          sorted(limits.items()), sorted(damping.items()), timestep)
+    if key is not None:
+        cached = model_cache.load(key)
+        if cached is not None:
+            return cached
     small = build_humanoid(humanoid.skeleton, mass=humanoid.mass, sex=humanoid.sex,
-                           moving=joints, collisions=False)
-    spec = small.spec
+                           moving=joints, collisions=False, cache=False)
+    spec = small.get_spec()
     for name in joints:
         for axis, gear in zip("xyz", np.eye(3), strict=True):
             spec.add_actuator(name=f"{name}_{axis}", target=name,
@@ -77,7 +84,10 @@ def tracking_model(humanoid: Humanoid, joints: tuple[str, ...], limits: Mapping[
     spec.option.timestep = timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-    return spec.compile()
+    model = spec.compile()
+    if key is not None:
+        model_cache.save(key, model)
+    return model
 
 
 _MODELS: dict[tuple, tuple[mujoco.MjModel, mujoco.MjData]] = {}

@@ -19,6 +19,7 @@ from typing import Literal
 import numpy as np
 
 from .exceptions import GstFormatError, InvalidGestureError, UnknownJointError
+from .files import write_text_atomic
 from .gesture import Gesture, expected_frame_range
 from .skeleton import canonical_joint_name, default_skeleton
 
@@ -427,11 +428,4 @@ def format_gst(gesture: Gesture, *, comments: Sequence[str] = ()) -> str:
 def write_gst(gesture: Gesture, path: str | os.PathLike[str], *,
               comments: Sequence[str] = ()) -> None:
     """Write ``gesture`` to ``path`` atomically (a temporary file renamed into place)."""
-    p = Path(path)
-    tmp = p.with_name(f".{p.name}.tmp{os.getpid()}")
-    try:
-        tmp.write_text(format_gst(gesture, comments=comments), encoding="utf-8", newline="\n")
-        os.replace(tmp, p)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    write_text_atomic(path, format_gst(gesture, comments=comments))

@@ -17,10 +17,6 @@ def rot(axis, deg) -> np.ndarray:
                                 np.radians(deg))
 
 
-def hold(deg_profile: np.ndarray) -> np.ndarray:
-    return np.asarray(deg_profile, dtype=float)
-
-
 def plateau(n: int, first: int, last: int, value: float, ramp: int = 10) -> np.ndarray:
     """0, a smooth ramp up to ``value`` held over frames first..last, and back down."""
     out = np.zeros(n)
@@ -40,6 +36,5 @@ def take(joints: dict[str, np.ndarray], name: str = "test") -> Gesture:
 
 def min_jerk(n: int, start: int, frames: int, value: float) -> np.ndarray:
     """0 until ``start``, then a minimum-jerk move to ``value`` over ``frames``, then held."""
-    out = np.zeros(n)
     u = np.clip((np.arange(n) - start) / frames, 0.0, 1.0)
     return value * (10 * u**3 - 15 * u**4 + 6 * u**5)

@@ -21,12 +21,11 @@ excepted, which the importer normalises).
 from __future__ import annotations
 
 import os
-import tempfile
-from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from model.files import write_text_atomic
 from model.gesture import Gesture
 from model.skeleton import UNMODELLED_HANIM_JOINTS, Skeleton, default_skeleton
 
@@ -143,15 +142,4 @@ def gesture_to_bvh(gesture: Gesture, path: str | os.PathLike[str],
         BvhSkeletonError: the take lists joints the skeleton does not have.
         OSError: the file cannot be written.
     """
-    text = format_bvh(gesture, skeleton)
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_text_atomic(path, format_bvh(gesture, skeleton))

@@ -27,7 +27,7 @@ import numpy as np
 
 from model import model_cache
 from model import quaternion as quat
-from model.gesture import Gesture, sample_rotations
+from model.gesture import Gesture
 from model.humanoid import Humanoid, build_humanoid
 
 from ..findings import Finding

@@ -8,6 +8,7 @@ traceback.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
@@ -146,6 +147,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except BrokenPipeError:
         return EXIT_OK
+    except Exception as e:  # noqa: BLE001 - a bug must not print a traceback at a user
+        if "KeyboardInterrupt" in repr(e):  # Ctrl-C inside a ctypes callback (OpenGL)
+            print("gesturelab: interrupted", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        if os.environ.get("GESTURELAB_DEBUG"):
+            raise
+        print(f"gesturelab: internal error: {type(e).__name__}: {e} (set GESTURELAB_DEBUG=1 "
+              f"for the traceback, and please report it)", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 def _dispatch(args: argparse.Namespace) -> int:

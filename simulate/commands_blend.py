@@ -43,6 +43,12 @@ def add_blend_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the files store quaternions as x, y, z, w (default w, x, y, z)")
     parser.add_argument("--profile", metavar="FILE",
                         help="settings (TOML) over the default and the library's gesturelab.toml")
+    parser.add_argument("--render", nargs="?", const="renders", default=None, metavar="DIR",
+                        help="also check the blend and write its mp4 preview and contact "
+                        "sheet into DIR (default renders/), through the same video pipeline")
+    from .commands_render import add_render_arguments
+
+    add_render_arguments(parser, paths=False)
 
 
 def run_blend(args: argparse.Namespace) -> int:
@@ -94,7 +100,28 @@ def _run(args: argparse.Namespace) -> int:
         values = " ".join(f"{k}={v:g}" for k, v in g.parameters.items())
         print(f"wrote {args.out}: {g.name} {values}, {g.n_frames} frames, "
               f"{g.duration_ms / 1000:.2f} s ({b.weights.method} over {len(takes)} takes)")
+    if args.render is not None:
+        return _render_blend(args, g, profile)
     return EXIT_OK
+
+
+def _render_blend(args: argparse.Namespace, g, profile) -> int:
+    """Check the blend like a take and render it: the verdict is the exit code."""
+    from dataclasses import replace
+
+    from .commands_render import render_validated
+    from .report import EXIT_IMPLAUSIBLE, TakeReport
+    from .validation import check_gesture, humanoid_for
+
+    findings = check_gesture(g, humanoid_for(profile), profile)
+    stem = args.out if args.out != "-" else f"{g.name}_blend.gst"
+    report = replace(TakeReport(path=stem), name=g.name, parameters=tuple(g.parameters.items()),
+                     frames=g.n_frames, framerate=g.framerate, duration_ms=g.duration_ms,
+                     joints=g.joints, findings=tuple(findings))
+    where = argparse.Namespace(**{**vars(args), "out": args.render})  # --out is the take
+    for t in render_validated([(report, g)], where, {stem: profile}):
+        print(f"wrote {t.video} and {t.sheet} ({t.verdict})")
+    return EXIT_IMPLAUSIBLE if report.verdict == "fail" else EXIT_OK
 
 
 __all__ = ["add_blend_arguments", "run_blend"]

@@ -44,3 +44,15 @@ def test_side_by_side_needs_both_bodies(tmp_path, capsys):
     assert main(["render", str(src), "--performer", "performer_female", "--out",
                  str(tmp_path)]) == 2
     assert "--performer and --avatar go together" in capsys.readouterr().err
+
+
+def test_blend_renders_through_the_same_pipeline(tmp_path, capsys):
+    from .conftest import GESTURES
+
+    out = tmp_path / "mid.gst"
+    code = main(["blend", str(GESTURES / "cross"), "--set", "speed=0.5", "--set", "height=0.5",
+                 "--out", str(out), "--render", str(tmp_path / "r"), "--size", "320x240"])
+    assert code == 1  # the middle of cross's blend space is the failing region
+    assert out.exists() and (tmp_path / "r" / "mid.mp4").exists()
+    frames = [f for f in iio.get_reader(tmp_path / "r" / "mid.mp4")]
+    assert len(frames) == 140 and frames[0].shape == (240, 320, 3)

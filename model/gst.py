@@ -258,6 +258,9 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
         joint_set = tuple(col_of)
         rot, line_grid = _convert(tokens, slots, token_lines, len(frame_lines), written,
                                   joint_set, path)
+    # In the file's own column order: does the scalar look like it is in the other column?
+    looks_other = (_looks_like_other_order(rot) if order == "wxyz"
+                   else _looks_like_other_order(rot[..., ::-1]))
     if order == "xyzw":
         rot = rot[..., [3, 0, 1, 2]]
     with np.errstate(over="ignore", invalid="ignore"):
@@ -279,8 +282,7 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
         raise GstFormatError(path, None, f"duration {duration:g} ms at {framerate:g} fps means "
                                          f"{lo}-{hi} frames, found {rot.shape[0]}")
     warnings = []
-    looks_xyzw = _looks_like_other_order(rot)
-    if looks_xyzw:
+    if looks_other:
         other = "x, y, z, w" if order == "wxyz" else "w, x, y, z"
         warnings.append(f"the quaternions look like {other} order (first component near 0, "
                         f"last near +-1 in most frames); read with the other order if so")
@@ -365,8 +367,9 @@ def _regular_frames(data: list[tuple[int, str]], skeleton):
 def _looks_like_other_order(rot: np.ndarray) -> bool:
     """True when most quaternions have |first| < 0.3 and |last| > 0.9.
 
-    That is what a near-rest pose written in the other order looks like: the
-    scalar part (near 1 for small rotations) sits in the wrong column.
+    Given the file's columns with the expected scalar first, that is what a
+    near-rest pose written in the other order looks like: the scalar part (near
+    1 for small rotations) sits in the wrong column.
     """
     first = np.abs(rot[..., 0])
     last = np.abs(rot[..., 3])

@@ -244,3 +244,9 @@ def test_fast_and_general_paths_read_the_same_take(rng):
     a, b = parse_gst(regular).gesture, parse_gst(shuffled).gesture
     assert a.isclose(b, atol=0.0)
     np.testing.assert_array_equal(parse_gst(regular).frame_lines, parse_gst(shuffled).frame_lines)
+
+
+def test_reading_a_wxyz_file_as_xyzw_warns_too():
+    f = parse_gst(text(2).replace("r_wrist     1.0000 0.0000", "r_wrist     0.9998 0.0200"),
+                  order="xyzw")
+    assert f.warnings and "w, x, y, z order" in f.warnings[0]

@@ -10,11 +10,13 @@ with ``--joints all``, best of several runs.
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _timing import best_of  # noqa: E402
 
 from capture.bvh import convert_clip, read_bvh  # noqa: E402
 
@@ -30,12 +32,7 @@ def _largest() -> Path:
 
 
 def _best(fn) -> float:
-    best = float("inf")
-    for _ in range(REPEATS):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
+    return best_of(fn, REPEATS)
 
 
 def main(argv: list[str]) -> int:

@@ -5,6 +5,7 @@ humanoid built from it. This package uses neither ``capture`` nor ``simulate``.
 """
 
 from .exceptions import (
+    FileFormatError,
     GestureLabError,
     GstFormatError,
     InvalidGestureError,
@@ -24,6 +25,7 @@ from .skeleton import (
 
 __all__ = [
     "DEFAULT_STATURE",
+    "FileFormatError",
     "UNMODELLED_HANIM_JOINTS",
     "Gesture",
     "GestureLabError",

@@ -15,11 +15,16 @@ class GestureLabError(Exception):
     """Root of every error that bad input can cause."""
 
 
-class GstFormatError(GestureLabError, ValueError):
-    """A `.gst` file that does not follow the format.
+class FileFormatError(GestureLabError, ValueError):
+    """A file that does not follow its format.
 
     The message reads ``file:line: what was expected, what was found`` (the
-    line is omitted for whole-file errors, as the format page shows).
+    line is omitted for whole-file errors, as the .gst format page shows).
+
+    Attributes:
+        path: the file name used in the message.
+        line: 1-based line number, or None.
+        detail: the message without the location.
     """
 
     def __init__(self, path: str, line: int | None, message: str) -> None:
@@ -28,6 +33,10 @@ class GstFormatError(GestureLabError, ValueError):
         self.detail = message
         where = f"{path}:{line}" if line is not None else path
         super().__init__(f"{where}: {message}")
+
+
+class GstFormatError(FileFormatError):
+    """A `.gst` file that does not follow the format (``shared/gst-format.md``)."""
 
 
 class UnknownJointError(GestureLabError, KeyError):

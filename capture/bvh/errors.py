@@ -6,27 +6,15 @@ line turns them into one line on stderr and exit code 2.
 
 from __future__ import annotations
 
-from model.exceptions import GestureLabError
+from model.exceptions import FileFormatError, GestureLabError
 
 
-class BvhFormatError(GestureLabError, ValueError):
+class BvhFormatError(FileFormatError):
     """A BVH file that does not follow the format.
 
     The message reads ``file:line: expected ..., found ...`` (the line is
-    omitted for whole-file errors).
-
-    Attributes:
-        path: the file name used in the message.
-        line: 1-based line number, or None.
-        detail: the message without the location.
+    omitted for whole-file errors); see :class:`model.exceptions.FileFormatError`.
     """
-
-    def __init__(self, path: str, line: int | None, message: str) -> None:
-        self.path = path
-        self.line = line
-        self.detail = message
-        where = f"{path}:{line}" if line is not None else path
-        super().__init__(f"{where}: {message}")
 
 
 class BvhSkeletonError(GestureLabError, ValueError):

@@ -147,6 +147,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except BrokenPipeError:
         return EXIT_OK
+    except OSError as e:  # a file that cannot be read or written: the user's to fix
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"gesturelab: {where}{e.strerror or e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except Exception as e:  # noqa: BLE001 - a bug must not print a traceback at a user
         if "KeyboardInterrupt" in repr(e):  # Ctrl-C inside a ctypes callback (OpenGL)
             print("gesturelab: interrupted", file=sys.stderr)

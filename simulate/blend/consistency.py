@@ -173,9 +173,9 @@ def _same_point_findings(labels, takes, params, settings, section) -> list[tuple
                 continue
             g = takes[k]
             frame = int(round(phase * (g.n_frames - 1)))
-            where = ", ".join(f"{p} {v:g}" for p, v in zip(params, point, strict=True)) or \
-                "the same point"
-            msg = (f"{labels[k]}: at {where} like {labels[i]}, but its motion differs by "
+            where = ", ".join(f"{p} {v:g}" for p, v in zip(params, point, strict=True))
+            where = f"at {where}, as" if where else "at the same parameter point as"
+            msg = (f"{labels[k]}: {where} {labels[i]}, but its motion differs by "
                    f"{d:.0f} deg ({joint} near frame {frame}; limit {limit:g} deg): two takes "
                    f"at one parameter point must be the same motion")
             out.append((labels[k], _finding(section, joint, frame, frame, d, limit, "deg", msg)))

@@ -174,6 +174,11 @@ class Gesture:
 
     __hash__ = None  # type: ignore[assignment]
 
+    def __reduce__(self):
+        # Picklable (for parallel validation): the read-only mapping is rebuilt on load.
+        return (Gesture, (self.name, dict(self.parameters), self.framerate, self.duration_ms,
+                          self.joints, np.array(self.rotations)))
+
     # -- operations (each returns a new take) ------------------------------------
     def replace(self, **changes) -> Gesture:
         """A copy with some fields changed (checked again)."""

@@ -9,13 +9,14 @@ from dataclasses import replace
 
 from model.body import read_body_profile
 from model.exceptions import GestureLabError
+from model.gesture import Gesture
 
 from .io import write_text_atomic
 from .library import discover
 from .report import EXIT_BAD_INPUT, TakeReport, exit_code, format_summary, format_take
 from .settings import Profile, profile_for
 from .findings import Finding
-from .validation import humanoid_for, read_take_report, validate_file
+from .validation import humanoid_for, read_take_report, validate_take
 
 
 def _jobs(text: str) -> int:
@@ -68,14 +69,15 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
                    "(default: the settings' [avatar]); adds the limb_length check")
 
 
-def _validate_one(args: tuple) -> TakeReport:
+def _validate_one(args: tuple) -> tuple[TakeReport, Gesture | None]:
     path, values, sources, order, performer, avatar = args
-    return validate_file(path, Profile.from_dict(values, sources), order=order,  # type: ignore
+    return validate_take(path, Profile.from_dict(values, sources), order=order,  # type: ignore
                          performer=performer, avatar=avatar)
 
 
-def _with_library_findings(reports: list[TakeReport], tasks: list, profiles: dict[str, Profile],
-                           roots: tuple[str, ...], args: argparse.Namespace) -> list[TakeReport]:
+def _with_library_findings(reports: list[TakeReport], gestures: list[Gesture | None],
+                           tasks: list, profiles: dict[str, Profile], roots: tuple[str, ...],
+                           args: argparse.Namespace) -> list[TakeReport]:
     """Reports with the gesture-level findings (``consistency``, ``blend``) added.
 
     Takes are grouped by library root (each root has its own settings); within a
@@ -83,19 +85,12 @@ def _with_library_findings(reports: list[TakeReport], tasks: list, profiles: dic
     """
     if len(tasks) < 2:
         return reports  # one take is no gesture of several
-    order = "xyzw" if args.xyzw else "wxyz"
     by_root: dict[str, list[int]] = {}
     for i, root in enumerate(roots):
         by_root.setdefault(root, []).append(i)
     extra: dict[str, list] = {}
     for root, idx in by_root.items():
-        takes = []
-        for i in idx:
-            if reports[i].error is not None:
-                continue
-            _, g = read_take_report(tasks[i][0], order=order)
-            if g is not None:
-                takes.append((tasks[i][0], g))
+        takes = [(tasks[i][0], gestures[i]) for i in idx if gestures[i] is not None]
         if len({g.name for _, g in takes}) == len(takes):
             continue  # no gesture with two takes here
         from .blend import library_findings
@@ -156,10 +151,12 @@ def run_validate(args: argparse.Namespace) -> int:
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(max_workers=min(args.jobs, len(tasks), os.cpu_count() or 1)) as ex:
-            reports = list(ex.map(_validate_one, tasks))
+            results = list(ex.map(_validate_one, tasks))
     else:
-        reports = [_validate_one(t) for t in tasks]
-    reports = _with_library_findings(reports, tasks, profiles, found.roots, args)
+        results = [_validate_one(t) for t in tasks]
+    reports = [r for r, _ in results]
+    reports = _with_library_findings(reports, [g for _, g in results], tasks, profiles,
+                                     found.roots, args)
     if args.format == "github" or args.json or args.junit:
         from .output import github_annotations, to_json, to_junit
     if args.format == "github":

@@ -175,7 +175,15 @@ def performer_humanoid(path: str) -> tuple[Humanoid, str]:
 def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",
                   checks: Sequence[str] = TAKE_CHECKS, performer: str | None = None,
                   avatar: str | None = None) -> TakeReport:
-    """Read and check one take file.
+    """Read and check one take file (see :func:`validate_take`)."""
+    return validate_take(path, profile, order=order, checks=checks, performer=performer,
+                         avatar=avatar)[0]
+
+
+def validate_take(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",
+                  checks: Sequence[str] = TAKE_CHECKS, performer: str | None = None,
+                  avatar: str | None = None) -> tuple[TakeReport, Gesture | None]:
+    """Read and check one take file; the report and the take (None when unreadable).
 
     Args:
         performer, avatar: body profiles (paths or bundled names). The take's
@@ -185,7 +193,7 @@ def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz
     """
     report, g = read_take_report(path, order=order)
     if g is None:
-        return report
+        return report, None
     notes: tuple[str, ...] = ()
     if avatar is None and path.lower().endswith(".bvh"):
         humanoid, note = performer_humanoid(path)
@@ -199,4 +207,4 @@ def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz
                           key=Finding.sort_key)
     notes = report.notes + notes + tuple(unmodelled_notes(g, humanoid))
     return replace(report, findings=tuple(findings), notes=notes,
-                   profile_sources=profile.sources)
+                   profile_sources=profile.sources), g

@@ -99,3 +99,11 @@ def test_resample_follows_a_constant_rotation_speed():
     assert_quaternions_close(up.rotations, expect, atol=1e-9)
     down = g.resample(25.0)
     assert_quaternions_close(down.rotations, rot[::2][: down.n_frames], atol=1e-9)
+
+
+def test_a_take_pickles(rng):
+    import pickle
+
+    g = _take(rng)
+    back = pickle.loads(pickle.dumps(g))
+    assert back == g and dict(back.parameters) == dict(g.parameters)

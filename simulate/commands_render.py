@@ -70,7 +70,7 @@ def _run(args: argparse.Namespace) -> int:
     from .library import discover
     from .render.gl import choose_backend
     from .settings import Profile, profile_for
-    from .validation import check_gesture, humanoid_for, read_take_report, unmodelled_notes
+    from .validation import check_gesture, checking_humanoid, read_take_report, unmodelled_notes
 
     backend = choose_backend()  # fail fast, before validating anything
     if getattr(args, "performer", None) or getattr(args, "avatar", None):
@@ -91,10 +91,10 @@ def _run(args: argparse.Namespace) -> int:
             print(f"gesturelab: {report.error}", file=sys.stderr)
             items.append((report, None))
             continue
-        humanoid = humanoid_for(prof)
+        humanoid, body = checking_humanoid(f, prof)
         findings = check_gesture(g, humanoid, prof)
         report = replace(report, findings=tuple(findings), profile_sources=prof.sources,
-                         notes=report.notes + tuple(unmodelled_notes(g, humanoid)))
+                         notes=report.notes + body + tuple(unmodelled_notes(g, humanoid)))
         items.append((report, g))
     reports = [r for r, _ in items]
     done = render_validated(items, args, by_path, backend)
@@ -166,7 +166,7 @@ def render_validated(items, args: argparse.Namespace, profiles=None, backend: st
     return render_reports(items, out_dir, size=tuple(args.size), quality=args.quality,
                           profile=profiles or None,
                           order="xyzw" if getattr(args, "xyzw", False) else "wxyz",
-                          backend=backend)
+                          backend=backend, avatar=getattr(args, "avatar", None))
 
 
 __all__ = ["add_render_arguments", "render_validated", "run_render"]

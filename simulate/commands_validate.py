@@ -172,7 +172,8 @@ def run_validate(args: argparse.Namespace) -> int:
 
         by_path = {f: profiles[root] for f, root in zip(found.files, found.roots, strict=True)}
         try:
-            render_validated([(r, None) for r in reports], args, by_path)
+            render_validated(list(zip(reports, [g for _, g in results], strict=True)), args,
+                             by_path)
         except GestureLabError as e:
             print(f"gesturelab: {e}", file=sys.stderr)
             return EXIT_BAD_INPUT

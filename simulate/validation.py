@@ -148,6 +148,21 @@ def _read_bvh_report(path: str) -> tuple[TakeReport, Gesture | None]:
                       joints=g.joints, notes=("imported from BVH (arms, 50 Hz)",)), g
 
 
+def checking_humanoid(path: str, profile: Profile, avatar: str | None = None
+                      ) -> tuple[Humanoid, tuple[str, ...]]:
+    """The body a take is checked (and shown) on, and a note saying which when it matters.
+
+    An ``avatar`` body profile when given; for a BVH clip without one, the
+    performer's measured body (:func:`performer_humanoid`); else the settings'
+    ``[avatar]``.
+    """
+    if avatar is None and path.lower().endswith(".bvh"):
+        h, note = performer_humanoid(path)
+        return h, (note,)
+    return humanoid_for(profile, avatar), ()
+
+
+@functools.lru_cache(maxsize=16)
 def performer_humanoid(path: str) -> tuple[Humanoid, str]:
     """The humanoid of the person a BVH clip recorded: their stature and arm lengths.
 
@@ -194,12 +209,7 @@ def validate_take(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz
     report, g = read_take_report(path, order=order)
     if g is None:
         return report, None
-    notes: tuple[str, ...] = ()
-    if avatar is None and path.lower().endswith(".bvh"):
-        humanoid, note = performer_humanoid(path)
-        notes = (note,)
-    else:
-        humanoid = humanoid_for(profile, avatar)
+    humanoid, notes = checking_humanoid(path, profile, avatar)
     findings = check_gesture(g, humanoid, profile, checks)
     if performer is not None or avatar is not None:
         findings = sorted(findings + check_limb_length(g, humanoid_for(profile, performer),

@@ -50,3 +50,17 @@ def test_real_people_raise_no_error_but_the_known_capture_defect(report):
                 assert f["where"] in joints and first <= f["first_frame"] <= f["last_frame"] <= last, f
             continue
         assert errors == [], (take["name"], [f["message"] for f in errors])
+
+
+@needs_mocap
+def test_a_clip_renders_on_its_performers_body(tmp_path):
+    from .test_render_video import _gl_available
+
+    if not _gl_available():
+        pytest.skip("no offscreen OpenGL context")
+    import imageio.v2 as iio
+
+    clip = next(c for c in CLIPS if "byebye" in c.name)
+    assert validate_main([str(clip), "--render", str(tmp_path), "--size", "320x240"]) == 0
+    frames = [f for f in iio.get_reader(tmp_path / f"{clip.stem}.mp4")]
+    assert len(frames) > 100 and frames[0].shape == (240, 320, 3)

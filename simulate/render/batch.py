@@ -13,7 +13,8 @@ from typing import TextIO
 import numpy as np
 
 from model.gesture import Gesture
-from model.gst import QuaternionOrder, read_gst
+from model.exceptions import GstFormatError
+from model.gst import QuaternionOrder
 from model.humanoid import Humanoid
 
 from ..findings import Finding
@@ -100,7 +101,8 @@ def render_reports(items: Sequence[tuple[TakeReport, Gesture | None]],
                    size: tuple[int, int] = DEFAULT_SIZE, quality: str = "fast",
                    profile: Profile | Mapping[str, Profile] | None = None,
                    order: QuaternionOrder = "wxyz", stream: TextIO | None = None,
-                   backend: str | None = None) -> list[RenderedTake]:
+                   backend: str | None = None, avatar: str | None = None
+                   ) -> list[RenderedTake]:
     """Render every readable take of a validation run into ``out_dir``.
 
     Each take gives ``out_dir/STEM.mp4`` and ``out_dir/STEM.png``, STEM from
@@ -118,6 +120,8 @@ def render_reports(items: Sequence[tuple[TakeReport, Gesture | None]],
         order: quaternion order of the files, for takes read again.
         stream: where progress goes (default stderr; shown on a terminal only).
         backend: the OpenGL backend (default: chosen automatically).
+        avatar: a body profile to show the takes on (as ``validate --avatar``);
+            by default each take's checking body (:func:`checking_humanoid`).
 
     Returns:
         What was written, in the order of ``items``.
@@ -127,7 +131,7 @@ def render_reports(items: Sequence[tuple[TakeReport, Gesture | None]],
         RenderError: a video could not be written.
         ValueError: a bad size or quality.
     """
-    from ..validation import humanoid_for
+    from ..validation import checking_humanoid, read_take_report
 
     layout = layout_for(*size)
     q = quality_named(quality)
@@ -141,12 +145,15 @@ def render_reports(items: Sequence[tuple[TakeReport, Gesture | None]],
     with Progress(len(todo), sum(r.frames for r, _ in todo), stream) as progress:
         for (report, g), stem in zip(todo, stems, strict=True):
             if g is None:
-                g = read_gst(report.path, order=order).gesture
+                again, g = read_take_report(report.path, order=order)
+                if g is None:
+                    raise GstFormatError(report.path, None, again.error or "cannot be read")
             prof = (profile.get(report.path, default) if isinstance(profile, Mapping)
                     else default)
             progress.start_take(stem)
             out.append(render_take(
-                g, humanoid_for(prof), report.findings, video=output_path(out_dir, stem, ".mp4"),
+                g, checking_humanoid(report.path, prof, avatar)[0], report.findings,
+                video=output_path(out_dir, stem, ".mp4"),
                 sheet=output_path(out_dir, stem, ".png"), layout=layout, quality=q,
                 verdict=report.verdict, backend=backend, progress=progress, take=report.path))
             progress.take_done()

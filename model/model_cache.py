@@ -27,7 +27,12 @@ def directory() -> Path | None:
     where = os.environ.get("GESTURELAB_CACHE", "")
     if where.lower() == "off":
         return None
-    return Path(where) if where else Path.home() / ".cache" / "gesturelab"
+    if where:
+        return Path(where)
+    try:
+        return Path.home() / ".cache" / "gesturelab"
+    except RuntimeError:  # no home directory: no cache
+        return None
 
 
 @cache

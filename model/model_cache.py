@@ -84,5 +84,5 @@ def save(k: str, model: mujoco.MjModel) -> None:
         finally:
             if os.path.exists(tmp):
                 os.unlink(tmp)
-    except OSError:
+    except Exception:  # noqa: BLE001 - an unwritable cache only costs time
         pass

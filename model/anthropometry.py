@@ -14,7 +14,6 @@ level of articulation hand their mass to their nearest kept ancestor.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 
@@ -135,8 +134,3 @@ def limb_inertia(segment: str, sex: Sex = "male") -> LimbInertia | None:
     base = segment[2:] if segment[:2] in ("l_", "r_") else segment
     base = {"calf": "shank"}.get(base, base)
     return LIMB_INERTIA[sex].get(base)
-
-
-def total(fractions: Mapping[str, float]) -> float:
-    """Sum of mass fractions (1 for a complete body)."""
-    return float(sum(fractions.values()))

@@ -98,8 +98,8 @@ def _with_library_findings(reports: list[TakeReport], gestures: list[Gesture | N
         profile = profiles[root]
         humanoid = humanoid_for(profile, args.avatar)
         found = library_findings(takes, profile, humanoid, blend_grid=args.blend_grid,
-                                 take_findings={p: list(reports[i].findings) for i in idx
-                                                for p in [tasks[i][0]]})
+                                 take_findings={tasks[i][0]: list(reports[i].findings)
+                                                for i in idx})
         for path, fs in found.items():
             extra.setdefault(path, []).extend(fs)
     if not extra:

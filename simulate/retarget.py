@@ -37,7 +37,13 @@ from model.gesture import Gesture
 from model.humanoid import Humanoid
 
 from .checks.joint_limit import shoulder_elevation_limit
-from .checks.limb_length import _TRUNK, _chest, _geoms_of, _subtree, nearest_distance
+from .checks.limb_length import (
+    TRUNK_AND_HEAD,
+    chest_body,
+    geoms_of,
+    nearest_distance,
+    subtree,
+)
 from .checks.ranges import frame_ranges
 
 DOWN = np.array([0.0, -1.0, 0.0])
@@ -149,9 +155,9 @@ def retarget(g: Gesture, performer: Humanoid, avatar: Humanoid, settings: Mappin
     n = g.n_frames
     pos_err = np.zeros((n, len(hands)))
     ang_err = np.zeros((n, len(hands)))
-    chest_p, chest_a = _chest(performer), _chest(avatar)
-    trunk_a = _geoms_of(ma, {avatar.body_id(s) for s in _TRUNK if s in avatar.skeleton.segments})
-    trunk_p = _geoms_of(mp, {performer.body_id(s) for s in _TRUNK
+    chest_p, chest_a = chest_body(performer), chest_body(avatar)
+    trunk_a = geoms_of(ma, {avatar.body_id(s) for s in TRUNK_AND_HEAD if s in avatar.skeleton.segments})
+    trunk_p = geoms_of(mp, {performer.body_id(s) for s in TRUNK_AND_HEAD
                              if s in performer.skeleton.segments})
     per_side = []
     for s in sides:
@@ -165,8 +171,8 @@ def retarget(g: Gesture, performer: Humanoid, avatar: Humanoid, settings: Mappin
             hand_a=avatar.body_id(f"{s}_hand"), shoulder_p=performer.body_id(f"{s}_upperarm"),
             shoulder_a=avatar.body_id(f"{s}_upperarm"), arm_ratio=arm_a / arm_p,
             # The hand and the forearm are kept out of the trunk.
-            hand_geoms_p=_geoms_of(mp, _subtree(mp, performer.body_id(f"{s}_forearm"))),
-            hand_geoms_a=_geoms_of(ma, _subtree(ma, avatar.body_id(f"{s}_forearm"))),
+            hand_geoms_p=geoms_of(mp, subtree(mp, performer.body_id(f"{s}_forearm"))),
+            hand_geoms_a=geoms_of(ma, subtree(ma, avatar.body_id(f"{s}_forearm"))),
             with_wrist=f"{s}_wrist" in joints))
     jacp = np.zeros((3, ma.nv))
     jacr = np.zeros((3, ma.nv))

@@ -32,7 +32,7 @@ from model.humanoid import Humanoid
 from ..findings import Finding
 from .ranges import findings_over, frame_ranges, span
 
-_TRUNK = ("sacrum", "pelvis", "l5", "l3", "l1", "t10", "t6", "t1", "c4", "c2", "skull")
+TRUNK_AND_HEAD = ("sacrum", "pelvis", "l5", "l3", "l1", "t10", "t6", "t1", "c4", "c2", "skull")
 _HEAD = ("skull", "c2", "c4")
 
 
@@ -66,7 +66,8 @@ REGIONS = ("below the waist", "in front of the belly", "in front of the chest",
            "beside the head")
 
 
-def _chest(humanoid: Humanoid) -> int:
+def chest_body(humanoid: Humanoid) -> int:
+    """Body id of the chest (``t6``; ``l5`` at LOA 1), the frame hands are measured in."""
     for seg in ("t6", "l5"):
         try:
             return humanoid.body_id(seg)
@@ -75,11 +76,13 @@ def _chest(humanoid: Humanoid) -> int:
     raise KeyError("the humanoid has no chest segment")  # pragma: no cover
 
 
-def _geoms_of(m: mujoco.MjModel, bodies: set[int]) -> list[int]:
+def geoms_of(m: mujoco.MjModel, bodies: set[int]) -> list[int]:
+    """Ids of the geoms on ``bodies``."""
     return [g for g in range(m.ngeom) if m.geom_bodyid[g] in bodies]
 
 
-def _subtree(m: mujoco.MjModel, root: int) -> set[int]:
+def subtree(m: mujoco.MjModel, root: int) -> set[int]:
+    """Ids of ``root`` and every body below it."""
     out = {root}
     for b in range(root + 1, m.nbody):
         if m.body_parentid[b] in out:
@@ -125,11 +128,11 @@ def snapshot(g: Gesture, humanoid: Humanoid) -> BodySnapshot:
     d = mujoco.MjData(m)
     qpos = humanoid.qpos(g.joints, g.rotations)
     sk = humanoid.skeleton
-    chest = _chest(humanoid)
-    trunk_bodies = {humanoid.body_id(s) for s in _TRUNK if s in sk.segments}
-    trunk = _geoms_of(m, trunk_bodies)
+    chest = chest_body(humanoid)
+    trunk_bodies = {humanoid.body_id(s) for s in TRUNK_AND_HEAD if s in sk.segments}
+    trunk = geoms_of(m, trunk_bodies)
     hands = ("r_hand", "l_hand")
-    hand_geoms = [_geoms_of(m, _subtree(m, humanoid.body_id(h))) for h in hands]
+    hand_geoms = [geoms_of(m, subtree(m, humanoid.body_id(h))) for h in hands]
     palm = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, h) for h in hands]
     # Heights of the landmarks in the chest frame at the default pose: waist, chest, chin, top.
     d.qpos[:] = humanoid.qpos((), np.zeros((1, 0, 4)))[0]

@@ -20,10 +20,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _timing import best_of  # noqa: E402
 
-from model.gst import read_gst  # noqa: E402
-from simulate.blend import blend, blender, validate_blend_space  # noqa: E402
-from simulate.settings import default_profile  # noqa: E402
-from simulate.validation import check_gesture, humanoid_for  # noqa: E402
+from gesturelab.model.gst import read_gst  # noqa: E402
+from gesturelab.simulate.blend import blend, blender, validate_blend_space  # noqa: E402
+from gesturelab.simulate.settings import default_profile  # noqa: E402
+from gesturelab.simulate.validation import check_gesture, humanoid_for  # noqa: E402
 
 PARAMS = {"speed": 0.3, "size": 0.8}
 

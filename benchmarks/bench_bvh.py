@@ -18,7 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _timing import best_of  # noqa: E402
 
-from capture.bvh import convert_clip, read_bvh  # noqa: E402
+from gesturelab.capture.bvh import convert_clip, read_bvh  # noqa: E402
 
 MOCAP = ROOT.parent / "shared" / "mocap"
 REPEATS = 5

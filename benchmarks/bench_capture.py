@@ -22,7 +22,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from capture import (  # noqa: E402
+from gesturelab.capture import (  # noqa: E402
     DataFormat,
     FAST_TIMING,
     Flock,
@@ -38,7 +38,7 @@ from capture import (  # noqa: E402
     record_raw,
     record_size,
 )
-from model import quaternion as quat  # noqa: E402
+from gesturelab.model import quaternion as quat  # noqa: E402
 
 BIRDS, RATE, BAUD = 6, 144.0, 115200
 FMT = DataFormat.POSITION_QUATERNION
@@ -46,9 +46,9 @@ SENSORS = "torso,r_upperarm,r_forearm,r_hand,l_upperarm,l_forearm"
 
 _EMULATOR = r"""
 import sys, numpy as np
-from capture import EmulatorServer, FlockEmulator, Performance, parse_sensor_list
-from model.gesture import make_gesture
-from model import quaternion as quat
+from gesturelab.capture import EmulatorServer, FlockEmulator, Performance, parse_sensor_list
+from gesturelab.model.gesture import make_gesture
+from gesturelab.model import quaternion as quat
 n = 250
 t = np.arange(n) / 50
 rot = np.stack([quat.from_axis_angle(np.broadcast_to([1.0, 0.3 * j, 0.2], (n, 3)),

@@ -29,10 +29,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _timing import best_of  # noqa: E402
 
-from model.gst import read_gst  # noqa: E402
-from simulate.checks import tracking as tracking_mod  # noqa: E402
-from simulate.settings import default_profile  # noqa: E402
-from simulate.validation import check_gesture, humanoid_for  # noqa: E402
+from gesturelab.model.gst import read_gst  # noqa: E402
+from gesturelab.simulate.checks import tracking as tracking_mod  # noqa: E402
+from gesturelab.simulate.settings import default_profile  # noqa: E402
+from gesturelab.simulate.validation import check_gesture, humanoid_for  # noqa: E402
 
 TAKE = ROOT / "gestures" / "b_25" / "sweep_slow_big.gst"
 KINEMATIC = ("joint_limit", "angular_velocity", "spike", "torque", "self_collision", "ground")
@@ -60,7 +60,7 @@ def main() -> None:
           f"(mj_fwdPosition + mj_inverse): {n / floor_k:.0f} frames/s; ratio "
           f"{ours_k / floor_k:.2f}x (target 1.5x)")
 
-    from simulate.playback import play
+    from gesturelab.simulate.playback import play
 
     pb = play(g, h)
     tr, ts = profile["tracking"], profile["torque"]
@@ -100,7 +100,7 @@ def main() -> None:
         subprocess.run(cmd, check=False, capture_output=True, cwd=ROOT)
         return time.perf_counter() - t
 
-    validate = [sys.executable, "-c", "import sys; from simulate.cli import validate_main; "
+    validate = [sys.executable, "-c", "import sys; from gesturelab.simulate.cli import validate_main; "
                 "sys.exit(validate_main())", str(TAKE.relative_to(ROOT))]
     baseline = [sys.executable, "-c", "import mujoco, numpy, scipy"]
     run(validate)

@@ -22,9 +22,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _timing import best_of  # noqa: E402
 
-from model import quaternion as quat  # noqa: E402
-from model.gesture import make_gesture  # noqa: E402
-from model.gst import read_gst, write_gst  # noqa: E402
+from gesturelab.model import quaternion as quat  # noqa: E402
+from gesturelab.model.gesture import make_gesture  # noqa: E402
+from gesturelab.model.gst import read_gst, write_gst  # noqa: E402
 
 
 def bench_read(frames: int = 10_000) -> dict:
@@ -46,7 +46,7 @@ def bench_read(frames: int = 10_000) -> dict:
 def bench_build() -> dict:
     import mujoco  # noqa: F401  (imports are not part of the build)
 
-    from model.humanoid import build_humanoid
+    from gesturelab.model.humanoid import build_humanoid
 
     t = time.perf_counter()
     build_humanoid()

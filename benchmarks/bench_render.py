@@ -30,14 +30,14 @@ sys.path.insert(0, str(ROOT))
 
 import mujoco  # noqa: E402
 
-from model.gesture import make_gesture  # noqa: E402
-from model.gst import read_gst  # noqa: E402
-from simulate.render.batch import render_take  # noqa: E402
-from simulate.render.frames import FOVY_DEG, take_camera  # noqa: E402
-from simulate.render.layout import layout_for  # noqa: E402
-from simulate.render.quality import QUALITIES, apply_scene_flags, render_model  # noqa: E402
-from simulate.settings import default_profile  # noqa: E402
-from simulate.validation import check_gesture, humanoid_for  # noqa: E402
+from gesturelab.model.gesture import make_gesture  # noqa: E402
+from gesturelab.model.gst import read_gst  # noqa: E402
+from gesturelab.simulate.render.batch import render_take  # noqa: E402
+from gesturelab.simulate.render.frames import FOVY_DEG, take_camera  # noqa: E402
+from gesturelab.simulate.render.layout import layout_for  # noqa: E402
+from gesturelab.simulate.render.quality import QUALITIES, apply_scene_flags, render_model  # noqa: E402
+from gesturelab.simulate.settings import default_profile  # noqa: E402
+from gesturelab.simulate.validation import check_gesture, humanoid_for  # noqa: E402
 
 TAKE = ROOT / "gestures" / "wave" / "wave.gst"
 SIZE = (640, 480)

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from model import quaternion as quat
+from gesturelab.model import quaternion as quat
 
 from .exceptions import CalibrationError
 

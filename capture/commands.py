@@ -15,8 +15,8 @@ import sys
 import time
 from pathlib import Path
 
-from model.exceptions import GestureLabError
-from model.gst import read_gst, write_gst
+from gesturelab.model.exceptions import GestureLabError
+from gesturelab.model.gst import read_gst, write_gst
 
 from .driver import DriverTiming, Flock, FlockSetup, formats_for
 from .pipeline import CaptureResult, ProcessSettings, process_raw
@@ -216,7 +216,7 @@ def run_capture(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry point (``python -m capture.commands``)."""
+    """Stand-alone entry point (``python -m gesturelab.capture.commands``)."""
     parser = argparse.ArgumentParser(prog="gesturelab")
     add_capture_parser(parser.add_subparsers(dest="command"))
     return run_capture(parser.parse_args(argv))

@@ -11,7 +11,7 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-from model.exceptions import GestureLabError
+from gesturelab.model.exceptions import GestureLabError
 
 
 class CaptureError(GestureLabError):

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from model import quaternion as quat
+from gesturelab.model import quaternion as quat
 
 from .calibration import Calibration
 from .sensors import SensorLayout

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from model import quaternion as quat
+from gesturelab.model import quaternion as quat
 
 from .protocol import DataFormat
 

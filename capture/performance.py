@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from model import quaternion as quat
-from model.gesture import Gesture, sample_rotations
-from model.skeleton import default_skeleton
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture, sample_rotations
+from gesturelab.model.skeleton import default_skeleton
 
 from .calibration import heading_frame
 from .joints import sensor_from_segment

@@ -13,7 +13,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from model.gesture import Gesture, make_gesture
+from gesturelab.model.gesture import Gesture, make_gesture
 
 from .calibration import STILLNESS_LIMIT_DEG, Calibration, calibrate
 from .exceptions import CalibrationError, InvalidSettingError, RawLogError, TakeTooShortError

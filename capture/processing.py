@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from model import quaternion as quat
-from model.gesture import sample_rotations
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import sample_rotations
 
 from .sensors import SensorLayout
 

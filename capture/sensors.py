@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from model.skeleton import Skeleton, default_skeleton
+from gesturelab.model.skeleton import Skeleton, default_skeleton
 
 from .exceptions import SensorListError, UnknownSegmentError
 from .protocol import MAX_NORMAL_ADDRESS

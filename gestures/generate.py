@@ -37,9 +37,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent
 sys.path.insert(0, str(ROOT.parent))
 
-from model import quaternion as quat  # noqa: E402
-from model.gesture import make_gesture  # noqa: E402
-from model.gst import write_gst  # noqa: E402
+from gesturelab.model import quaternion as quat  # noqa: E402
+from gesturelab.model.gesture import make_gesture  # noqa: E402
+from gesturelab.model.gst import write_gst  # noqa: E402
 
 FRAMERATE = 50.0
 X, Y, Z = np.eye(3)

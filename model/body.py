@@ -184,7 +184,7 @@ def read_body_profile(path: str | os.PathLike[str]) -> BodyProfile:
     """
     p = os.fspath(path)
     if not Path(p).exists() and p in bundled_bodies():
-        text = resources.files("model").joinpath(f"data/bodies/{p}.toml").read_text("utf-8")
+        text = resources.files("gesturelab.model").joinpath(f"data/bodies/{p}.toml").read_text("utf-8")
         source = f"bundled body {p!r}"
     else:
         try:
@@ -204,5 +204,5 @@ def read_body_profile(path: str | os.PathLike[str]) -> BodyProfile:
 
 def bundled_bodies() -> tuple[str, ...]:
     """Names of the body profiles that ship with gesturelab."""
-    d = resources.files("model").joinpath("data/bodies")
+    d = resources.files("gesturelab.model").joinpath("data/bodies")
     return tuple(sorted(f.name[:-5] for f in d.iterdir() if f.name.endswith(".toml")))

@@ -12,7 +12,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from model.exceptions import GestureLabError
+from gesturelab.model.exceptions import GestureLabError
 
 from .report import EXIT_BAD_INPUT, EXIT_OK
 
@@ -115,13 +115,13 @@ def _optional_subcommands():
     """Subcommands of other parts of gesturelab, added when those parts are installed."""
     out = []
     try:
-        from capture.commands import add_capture_parser
+        from gesturelab.capture.commands import add_capture_parser
     except ImportError:
         pass
     else:
         out.append(("capture", add_capture_parser))
     try:
-        from capture.bvh.commands import add_convert_parser
+        from gesturelab.capture.bvh.commands import add_convert_parser
     except ImportError:
         pass
     else:
@@ -186,11 +186,11 @@ def _dispatch(args: argparse.Namespace) -> int:
 
         return run_retarget(args)
     if args.command == "capture":
-        from capture.commands import run_capture
+        from gesturelab.capture.commands import run_capture
 
         return run_capture(args)
     if args.command == "convert":
-        from capture.bvh.commands import run_convert
+        from gesturelab.capture.bvh.commands import run_convert
 
         return run_convert(args)
     raise AssertionError(args.command)  # pragma: no cover

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from model.exceptions import GestureLabError
+from gesturelab.model.exceptions import GestureLabError
 
 from .library import discover
 from .report import EXIT_BAD_INPUT, EXIT_OK
@@ -64,7 +64,7 @@ def run_blend(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from model.gst import format_gst, read_gst
+    from gesturelab.model.gst import format_gst, read_gst
 
     from .blend import blender
     from .io import write_text_atomic

@@ -11,7 +11,7 @@ import argparse
 import sys
 from dataclasses import replace
 
-from model.exceptions import GestureLabError
+from gesturelab.model.exceptions import GestureLabError
 
 from .report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK, TakeReport
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from model.gst import write_gst
+from gesturelab.model.gst import write_gst
 
 from .checks.limb_length import compare, snapshot
 from .checks.ranges import span

@@ -7,9 +7,9 @@ import os
 import sys
 from dataclasses import replace
 
-from model.body import read_body_profile
-from model.exceptions import GestureLabError
-from model.gesture import Gesture
+from gesturelab.model.body import read_body_profile
+from gesturelab.model.exceptions import GestureLabError
+from gesturelab.model.gesture import Gesture
 
 from .io import write_text_atomic
 from .library import discover

@@ -15,9 +15,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from model import quaternion as quat
-from model.gesture import Gesture
-from model.humanoid import Humanoid
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.humanoid import Humanoid
 
 from .smoothing import savgol
 

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from model.body import read_body_profile
-from model.humanoid import DEFAULT_MASS, Humanoid, build_humanoid
-from model.skeleton import default_skeleton
+from gesturelab.model.body import read_body_profile
+from gesturelab.model.humanoid import DEFAULT_MASS, Humanoid, build_humanoid
+from gesturelab.model.skeleton import default_skeleton
 
 
 def humanoid_from_options(*, stature: float | None = None, mass: float | None = None,

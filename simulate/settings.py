@@ -18,14 +18,14 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from model.exceptions import ProfileError
+from gesturelab.model.exceptions import ProfileError
 
 #: The file name a library uses for its own settings.
 LIBRARY_PROFILE = "gesturelab.toml"
 
 
 def _default_text() -> str:
-    return resources.files("simulate").joinpath("data/default_profile.toml").read_text("utf-8")
+    return resources.files("gesturelab.simulate").joinpath("data/default_profile.toml").read_text("utf-8")
 
 
 def _load(text: str, source: str) -> dict[str, Any]:

@@ -13,12 +13,12 @@ import functools
 from collections.abc import Sequence
 from dataclasses import replace
 
-from model.exceptions import GestureLabError, GstFormatError
-from model.gesture import Gesture
-from model.gst import QuaternionOrder, read_gst
-from model.body import read_body_profile
-from model.humanoid import Humanoid, build_humanoid
-from model.skeleton import UNMODELLED_HANIM_JOINTS, default_skeleton
+from gesturelab.model.exceptions import GestureLabError, GstFormatError
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.gst import QuaternionOrder, read_gst
+from gesturelab.model.body import read_body_profile
+from gesturelab.model.humanoid import Humanoid, build_humanoid
+from gesturelab.model.skeleton import UNMODELLED_HANIM_JOINTS, default_skeleton
 
 from .checks.contacts import check_ground, check_self_collision
 from .checks.joint_limit import check_joint_limits
@@ -135,7 +135,7 @@ def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
 
 def _read_bvh_report(path: str) -> tuple[TakeReport, Gesture | None]:
     try:
-        from capture.bvh import bvh_to_gesture
+        from gesturelab.capture.bvh import bvh_to_gesture
     except ImportError:  # pragma: no cover - capture ships with gesturelab
         return TakeReport(path=path, error=f"{path}: BVH import needs gesturelab's capture "
                                            f"package"), None
@@ -173,9 +173,9 @@ def performer_humanoid(path: str) -> tuple[Humanoid, str]:
     arm and forearm lengths; rigs put their shoulder joints well inside the
     anatomical ones, so the shoulder breadth stays the default body's.
     """
-    from capture.bvh import clip_body_profile
+    from gesturelab.capture.bvh import clip_body_profile
 
-    from model.body import BodyProfile
+    from gesturelab.model.body import BodyProfile
 
     measured = clip_body_profile(path)
     keep = {k: v for k, v in measured.segments.items()

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from model import quaternion as quat
+from gesturelab.model import quaternion as quat
 
 ROOT = Path(__file__).resolve().parents[1]
 GESTURES = ROOT / "gestures"
@@ -16,6 +17,8 @@ GESTURES = ROOT / "gestures"
 MOCAP = ROOT.parent / "shared" / "mocap"
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+# A fresh compiled-model cache per test run: no entry from another checkout or version.
+os.environ["GESTURELAB_CACHE"] = tempfile.mkdtemp(prefix="gesturelab-test-cache-")
 
 
 @pytest.fixture
@@ -38,14 +41,14 @@ def assert_quaternions_close(a, b, atol: float = 1e-9) -> None:
 
 @pytest.fixture(scope="session")
 def humanoid():
-    from model.humanoid import build_humanoid
+    from gesturelab.model.humanoid import build_humanoid
 
     return build_humanoid()
 
 
 @pytest.fixture(scope="session")
 def humanoid_loa1():
-    from model.humanoid import build_humanoid
-    from model.skeleton import default_skeleton
+    from gesturelab.model.humanoid import build_humanoid
+    from gesturelab.model.skeleton import default_skeleton
 
     return build_humanoid(default_skeleton(1))

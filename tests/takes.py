@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from model import quaternion as quat
-from model.gesture import Gesture, make_gesture
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture, make_gesture
 
 FPS = 50.0
 

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from model import quaternion as quat
-from model.gesture import sample_rotations
-from model.gst import read_gst, write_gst
-from simulate.blend import ParameterError, blend, blender, joint_motions
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import sample_rotations
+from gesturelab.model.gst import read_gst, write_gst
+from gesturelab.simulate.blend import ParameterError, blend, blender, joint_motions
 
-from .conftest import GESTURES
+from conftest import GESTURES
 
 
 @pytest.fixture(scope="module")

@@ -4,10 +4,10 @@ import argparse
 
 import pytest
 
-from model.gst import read_gst
-from simulate.commands_blend import add_blend_arguments, run_blend
+from gesturelab.model.gst import read_gst
+from gesturelab.simulate.commands_blend import add_blend_arguments, run_blend
 
-from .conftest import GESTURES
+from conftest import GESTURES
 
 
 def _run(argv):

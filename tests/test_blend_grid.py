@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from model.gst import read_gst
-from simulate.blend import DEFAULT_BLEND_GRID, blender, library_findings, validate_blend_space
-from simulate.blend.grid import describe_region
-from simulate.settings import default_profile
-from simulate.validation import humanoid_for
+from gesturelab.model.gst import read_gst
+from gesturelab.simulate.blend import DEFAULT_BLEND_GRID, blender, library_findings, validate_blend_space
+from gesturelab.simulate.blend.grid import describe_region
+from gesturelab.simulate.settings import default_profile
+from gesturelab.simulate.validation import humanoid_for
 
-from .conftest import GESTURES
+from conftest import GESTURES
 
 PROFILE = default_profile()
 

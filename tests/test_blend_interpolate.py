@@ -4,11 +4,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from model import quaternion as quat
-from model.gesture import make_gesture
-from simulate.blend import blend_space, weighted_rotation_mean, weights_for
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import make_gesture
+from gesturelab.simulate.blend import blend_space, weighted_rotation_mean, weights_for
 
-from .conftest import random_quaternions
+from conftest import random_quaternions
 
 
 def _takes(points, names=("speed", "size")):
@@ -87,7 +87,7 @@ def test_mean_is_blind_to_signs_and_satisfies_the_karcher_condition_in_mujoco(rn
 
 
 def test_takes_with_different_parameters_or_joints_do_not_form_a_space():
-    from simulate.blend import InconsistentTakesError
+    from gesturelab.simulate.blend import InconsistentTakesError
 
     a, b = _takes([(0, 0), (1, 1)])
     with pytest.raises(InconsistentTakesError,

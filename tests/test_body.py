@@ -2,16 +2,16 @@
 
 import pytest
 
-from model.body import (
+from gesturelab.model.body import (
     BodyProfile,
     bundled_bodies,
     parse_body_profile,
     read_body_profile,
     shoulder_breadth,
 )
-from model.exceptions import ProfileError
-from model.humanoid import build_humanoid
-from simulate.cli import main
+from gesturelab.model.exceptions import ProfileError
+from gesturelab.model.humanoid import build_humanoid
+from gesturelab.simulate.cli import main
 
 
 def test_the_issues_example_file(tmp_path):

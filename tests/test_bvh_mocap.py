@@ -15,11 +15,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from capture.bvh import bvh_to_gesture, convert_clip, detect_first_frame, read_bvh
-from capture.bvh.kinematics import global_pose
-from model import quaternion as quat
-from model.gesture import Gesture
-from model.humanoid import WORLD_FROM_HANIM, Humanoid
+from gesturelab.capture.bvh import bvh_to_gesture, convert_clip, detect_first_frame, read_bvh
+from gesturelab.capture.bvh.kinematics import global_pose
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.humanoid import WORLD_FROM_HANIM, Humanoid
 
 MOCAP = Path(__file__).resolve().parents[2] / "shared" / "mocap"
 CLIPS = sorted(MOCAP.glob("*/*.bvh")) if MOCAP.is_dir() else []

@@ -7,9 +7,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from capture.bvh import BvhFormatError, parse_bvh, read_bvh
-from capture.bvh.kinematics import global_pose, local_rotations
-from model import quaternion as quat
+from gesturelab.capture.bvh import BvhFormatError, parse_bvh, read_bvh
+from gesturelab.capture.bvh.kinematics import global_pose, local_rotations
+from gesturelab.model import quaternion as quat
 
 SMALL = """HIERARCHY
 ROOT Hips

@@ -21,14 +21,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from capture.bvh import convert_clip, parse_bvh
-from capture.bvh.rest_pose import smallest_rotation
-from model import quaternion as quat
-from model.exceptions import GestureLabError
-from model.gesture import make_gesture
-from model.skeleton import default_skeleton
+from gesturelab.capture.bvh import convert_clip, parse_bvh
+from gesturelab.capture.bvh.rest_pose import smallest_rotation
+from gesturelab.model import quaternion as quat
+from gesturelab.model.exceptions import GestureLabError
+from gesturelab.model.gesture import make_gesture
+from gesturelab.model.skeleton import default_skeleton
 
-from .test_bvh_mocap import angles_deg, avatar_bone_directions, best_yaw
+from test_bvh_mocap import angles_deg, avatar_bone_directions, best_yaw
 
 FPS = 60.0
 FRAMES = 150

@@ -13,15 +13,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from capture.bvh import convert_clip, read_bvh
-from capture.bvh.kinematics import global_pose, local_rotations
-from capture.bvh.rest_pose import align_rest
-from capture.bvh.topology import build_tree
-from model import quaternion as quat
-from simulate.checks.joint_limit import measures
-from simulate.settings import default_profile
+from gesturelab.capture.bvh import convert_clip, read_bvh
+from gesturelab.capture.bvh.kinematics import global_pose, local_rotations
+from gesturelab.capture.bvh.rest_pose import align_rest
+from gesturelab.capture.bvh.topology import build_tree
+from gesturelab.model import quaternion as quat
+from gesturelab.simulate.checks.joint_limit import measures
+from gesturelab.simulate.settings import default_profile
 
-from .test_bvh_mocap import CLIPS, MOCAP, needs_clips
+from test_bvh_mocap import CLIPS, MOCAP, needs_clips
 
 #: Anatomical ranges [deg] (about): humeral rotation, pronation/supination, wrist deviation.
 SHOULDER_TWIST = 120.0

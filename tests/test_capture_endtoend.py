@@ -5,7 +5,7 @@ import argparse
 import numpy as np
 import pytest
 
-from capture import (
+from gesturelab.capture import (
     FAST_TIMING,
     DataFormat,
     DriverTiming,
@@ -26,9 +26,9 @@ from capture import (
     record_raw,
     run_capture,
 )
-from model import quaternion as quat
-from model.gesture import make_gesture
-from model.gst import read_gst, write_gst
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import make_gesture
+from gesturelab.model.gst import read_gst, write_gst
 
 CAL = 0.5
 RATE = 144.0
@@ -242,7 +242,7 @@ def test_rts_reset_where_possible_and_fallback_on_a_pty():
 def test_emulate_cli_writes_port_and_sensors(tmp_path, capsys, monkeypatch):
     path = tmp_path / "t.gst"
     write_gst(_take(0.4), path)
-    import capture.commands as cmd
+    import gesturelab.capture.commands as cmd
 
     def stop_soon(_s):
         raise KeyboardInterrupt

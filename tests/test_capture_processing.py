@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-import capture
-from capture import parse_sensor_list
-from capture.exceptions import RawLogError, SensorListError, UnknownSegmentError
-from model import quaternion as quat
+from gesturelab import capture
+from gesturelab.capture import parse_sensor_list
+from gesturelab.capture.exceptions import RawLogError, SensorListError, UnknownSegmentError
+from gesturelab.model import quaternion as quat
 
 
 def test_sensor_list_resolves_torso_and_references():

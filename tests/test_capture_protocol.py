@@ -5,11 +5,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import capture
-from capture import DataFormat as F
-from capture.framing import RecordPacketizer
-from capture.records import decode_record, encode_record
-from model import quaternion as quat
+from gesturelab import capture
+from gesturelab.capture import DataFormat as F
+from gesturelab.capture.framing import RecordPacketizer
+from gesturelab.capture.records import decode_record, encode_record
+from gesturelab.model import quaternion as quat
 
 
 def test_every_public_name_resolves():

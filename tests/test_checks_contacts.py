@@ -4,11 +4,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from simulate.checks.contacts import check_ground, check_self_collision
-from simulate.playback import play
-from simulate.settings import default_profile
+from gesturelab.simulate.checks.contacts import check_ground, check_self_collision
+from gesturelab.simulate.playback import play
+from gesturelab.simulate.settings import default_profile
 
-from .takes import plateau, rot, take
+from takes import plateau, rot, take
 
 P = default_profile()
 N = 60

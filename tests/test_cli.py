@@ -7,9 +7,9 @@ import sys
 import mujoco
 import pytest
 
-from simulate.cli import main, validate_main
+from gesturelab.simulate.cli import main, validate_main
 
-from .conftest import GESTURES
+from conftest import GESTURES
 
 
 def test_validate_lists_the_four_b25_takes(capsys):
@@ -77,7 +77,7 @@ def test_console_scripts_run_without_traceback(tmp_path):
     bad = tmp_path / "b.gst"
     bad.write_text("name\nb\nnparameters\n0\nframerate\n50\nduration\n20\n*\nr_elbow 1 0 0\n")
     exe = shutil.which("validate")
-    cmd = [exe] if exe else [sys.executable, "-c", "import sys; from simulate.cli import "
+    cmd = [exe] if exe else [sys.executable, "-c", "import sys; from gesturelab.simulate.cli import "
                                                    "validate_main; sys.exit(validate_main())"]
     r = subprocess.run([*cmd, str(bad)], capture_output=True, text=True)
     assert r.returncode == 2

@@ -7,12 +7,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from model import quaternion as quat
-from model.exceptions import GestureLabError, GstFormatError
-from model.gesture import make_gesture
-from model.gst import format_gst, parse_gst, read_gst, write_gst
+from gesturelab.model import quaternion as quat
+from gesturelab.model.exceptions import GestureLabError, GstFormatError
+from gesturelab.model.gesture import make_gesture
+from gesturelab.model.gst import format_gst, parse_gst, read_gst, write_gst
 
-from .conftest import assert_quaternions_close, random_quaternions
+from conftest import assert_quaternions_close, random_quaternions
 
 HEADER = """# gesture b_25
 name

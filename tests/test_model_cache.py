@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from model import model_cache
-from model.humanoid import build_humanoid
-from model.skeleton import default_skeleton
+from gesturelab.model import model_cache
+from gesturelab.model.humanoid import build_humanoid
+from gesturelab.model.skeleton import default_skeleton
 
 
 def test_a_cached_humanoid_is_the_compiled_one(tmp_path, monkeypatch):

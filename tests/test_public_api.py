@@ -5,8 +5,9 @@ import importlib
 import pytest
 
 
-@pytest.mark.parametrize("package", ["model", "simulate", "capture", "capture.bvh",
-                                     "simulate.blend", "simulate.render"])
+@pytest.mark.parametrize("package", ["gesturelab", "gesturelab.model", "gesturelab.simulate", "gesturelab.capture",
+                                     "gesturelab.capture.bvh", "gesturelab.simulate.blend",
+                                     "gesturelab.simulate.render"])
 def test_all_names_resolve(package):
     mod = importlib.import_module(package)
     missing = [n for n in getattr(mod, "__all__", ()) if not hasattr(mod, n)]

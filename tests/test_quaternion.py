@@ -4,9 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from model import quaternion as quat
+from gesturelab.model import quaternion as quat
 
-from .conftest import assert_quaternions_close, random_quaternions
+from conftest import assert_quaternions_close, random_quaternions
 
 
 def test_multiply_matches_mujoco(rng):

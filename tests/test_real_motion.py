@@ -10,9 +10,9 @@ import json
 
 import pytest
 
-from simulate.cli import validate_main
+from gesturelab.simulate.cli import validate_main
 
-from .conftest import MOCAP
+from conftest import MOCAP
 
 CLIPS = sorted(MOCAP.rglob("*.bvh")) if MOCAP.is_dir() else []
 needs_mocap = pytest.mark.skipif(not CLIPS, reason=f"no motion capture clips in {MOCAP}")

@@ -6,12 +6,12 @@ import argparse
 
 import pytest
 
-from model.gst import write_gst
-from simulate.commands_render import add_render_arguments, render_validated, run_render
-from simulate.render import gl
-from simulate.render.exceptions import GLUnavailableError
+from gesturelab.model.gst import write_gst
+from gesturelab.simulate.commands_render import add_render_arguments, render_validated, run_render
+from gesturelab.simulate.render import gl
+from gesturelab.simulate.render.exceptions import GLUnavailableError
 
-from .takes import min_jerk, plateau, rot, take
+from takes import min_jerk, plateau, rot, take
 
 N = 40
 
@@ -87,8 +87,8 @@ def test_bad_flags_are_usage_errors(flags, capsys):
 
 
 def test_validate_render_hook_renders_reports_it_is_given(library, tmp_path):
-    from simulate.settings import default_profile
-    from simulate.validation import validate_file
+    from gesturelab.simulate.settings import default_profile
+    from gesturelab.simulate.validation import validate_file
 
     report = validate_file(str(library / "bad.gst"), default_profile())
     broken = validate_file(str(library / "broken.gst"), default_profile())

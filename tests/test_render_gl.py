@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from simulate.render import gl
-from simulate.render.exceptions import GLUnavailableError, RenderError
+from gesturelab.simulate.render import gl
+from gesturelab.simulate.render.exceptions import GLUnavailableError, RenderError
 
 
 @pytest.fixture
@@ -81,8 +81,8 @@ def test_the_context_closes_twice_and_refuses_use_after(humanoid):
 _RENDER_IN_CHILD = """
 import os, sys
 sys.path.insert(0, sys.argv[1])
-from model.humanoid import build_humanoid
-from simulate.render import choose_backend, layout_for, render_frames
+from gesturelab.model.humanoid import build_humanoid
+from gesturelab.simulate.render import choose_backend, layout_for, render_frames
 from tests.takes import min_jerk, rot, take
 g = take({"r_shoulder": rot([-1, 0, 0], min_jerk(3, 0, 2, 30.0))})
 frames = list(render_frames(g, build_humanoid(), layout=layout_for(160, 120)))

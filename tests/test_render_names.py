@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from simulate.render.names import MAX_STEM, output_path, output_stems, safe_stem
+from gesturelab.simulate.render.names import MAX_STEM, output_path, output_stems, safe_stem
 
 
 @pytest.mark.parametrize("text, expected", [

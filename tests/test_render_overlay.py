@@ -7,12 +7,12 @@ import io
 import numpy as np
 import pytest
 
-from simulate.findings import Finding
-from simulate.render.highlight import ERROR_RGB, WARNING_RGB, finding_segments
-from simulate.render.layout import layout_for, parse_size
-from simulate.render.overlay import Caption, Overlay
-from simulate.render.progress import Progress
-from simulate.render.sheet import contact_sheet, sheet_frames, write_png
+from gesturelab.simulate.findings import Finding
+from gesturelab.simulate.render.highlight import ERROR_RGB, WARNING_RGB, finding_segments
+from gesturelab.simulate.render.layout import layout_for, parse_size
+from gesturelab.simulate.render.overlay import Caption, Overlay
+from gesturelab.simulate.render.progress import Progress
+from gesturelab.simulate.render.sheet import contact_sheet, sheet_frames, write_png
 
 
 def finding(where="r_elbow", first=10, last=20, severity="error", check="joint_limit"):

@@ -6,11 +6,11 @@ import imageio.v2 as iio
 import numpy as np
 import pytest
 
-from model.gst import write_gst
-from simulate.cli import main
+from gesturelab.model.gst import write_gst
+from gesturelab.simulate.cli import main
 
-from .test_render_video import _gl_available
-from .test_retarget import hand_to_chin
+from test_render_video import _gl_available
+from test_retarget import hand_to_chin
 
 pytestmark = pytest.mark.skipif(not _gl_available(), reason="no offscreen OpenGL context")
 

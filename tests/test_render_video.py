@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from simulate.render import layout_for, render_frames, write_mp4
-from simulate.render.exceptions import GLUnavailableError
-from simulate.render.quality import QUALITIES
-from simulate.settings import default_profile
-from simulate.validation import check_gesture
+from gesturelab.simulate.render import layout_for, render_frames, write_mp4
+from gesturelab.simulate.render.exceptions import GLUnavailableError
+from gesturelab.simulate.render.quality import QUALITIES
+from gesturelab.simulate.settings import default_profile
+from gesturelab.simulate.validation import check_gesture
 
-from .takes import FPS, min_jerk, plateau, rot, take
+from takes import FPS, min_jerk, plateau, rot, take
 
 N = 80
 SIZE = (320, 240)
@@ -19,8 +19,8 @@ LAYOUT = layout_for(*SIZE)
 
 
 def _gl_available() -> bool:
-    from model.humanoid import build_humanoid
-    from simulate.render.gl import OffscreenContext
+    from gesturelab.model.humanoid import build_humanoid
+    from gesturelab.simulate.render.gl import OffscreenContext
 
     try:
         with OffscreenContext(build_humanoid().model, 32, 32):

@@ -3,16 +3,16 @@
 import numpy as np
 import pytest
 
-from model import quaternion as quat
-from model.body import parse_body_profile, read_body_profile
-from model.humanoid import build_humanoid
-from simulate.checks.joint_limit import check_joint_limits
-from simulate.checks.limb_length import check_limb_length, compare, snapshot
-from simulate.cli import main
-from simulate.retarget import retarget
-from simulate.settings import default_profile
+from gesturelab.model import quaternion as quat
+from gesturelab.model.body import parse_body_profile, read_body_profile
+from gesturelab.model.humanoid import build_humanoid
+from gesturelab.simulate.checks.joint_limit import check_joint_limits
+from gesturelab.simulate.checks.limb_length import check_limb_length, compare, snapshot
+from gesturelab.simulate.cli import main
+from gesturelab.simulate.retarget import retarget
+from gesturelab.simulate.settings import default_profile
 
-from .takes import plateau, rot, take
+from takes import plateau, rot, take
 
 P = default_profile()
 N = 70
@@ -103,7 +103,7 @@ def test_unreachable_targets_are_reported(performer):
 
 
 def test_retarget_command(tmp_path, capsys):
-    from model.gst import read_gst, write_gst
+    from gesturelab.model.gst import read_gst, write_gst
 
     src = tmp_path / "think.gst"
     write_gst(hand_to_chin(), src)

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from model.exceptions import UnknownJointError
-from model.skeleton import UNMODELLED_HANIM_JOINTS, canonical_joint_name, default_skeleton
+from gesturelab.model.exceptions import UnknownJointError
+from gesturelab.model.skeleton import UNMODELLED_HANIM_JOINTS, canonical_joint_name, default_skeleton
 
 
 @pytest.fixture(params=[1, 2])

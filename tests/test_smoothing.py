@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.signal import savgol_filter
 
-from simulate.smoothing import savgol
+from gesturelab.simulate.smoothing import savgol
 
 
 @pytest.mark.parametrize("window, order, deriv", [(9, 3, 0), (9, 3, 1), (5, 2, 0), (7, 3, 2),

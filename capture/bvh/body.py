@@ -51,9 +51,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from model.body import BodyProfile, parse_body_profile
-from model.exceptions import ProfileError
-from model.skeleton import default_skeleton
+from gesturelab.model.body import BodyProfile, parse_body_profile
+from gesturelab.model.exceptions import ProfileError
+from gesturelab.model.skeleton import default_skeleton
 
 from .convert import detect_first_frame
 from .errors import BvhBodyError

@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from model.exceptions import GestureLabError
+from gesturelab.model.exceptions import GestureLabError
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -103,7 +103,7 @@ def _convert(args: argparse.Namespace) -> int:
     src, dst = Path(args.input), Path(args.output)
     kinds = (src.suffix.lower(), dst.suffix.lower())
     if kinds == (".bvh", ".gst"):
-        from model.gst import write_gst
+        from gesturelab.model.gst import write_gst
 
         from .convert import convert_clip
         from .reader import read_bvh
@@ -125,8 +125,8 @@ def _convert(args: argparse.Namespace) -> int:
               f"{', '.join(g.joints)}")
         return EXIT_OK
     if kinds == (".gst", ".bvh"):
-        from model.gst import read_gst
-        from model.skeleton import default_skeleton
+        from gesturelab.model.gst import read_gst
+        from gesturelab.model.skeleton import default_skeleton
 
         from .writer import gesture_to_bvh
 

@@ -40,9 +40,9 @@ from typing import Literal
 
 import numpy as np
 
-from model import quaternion as quat
-from model.gesture import Gesture, make_gesture
-from model.skeleton import canonical_joint_name, default_skeleton
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture, make_gesture
+from gesturelab.model.skeleton import canonical_joint_name, default_skeleton
 
 from .errors import BvhSkeletonError
 from .kinematics import global_pose, local_rotations

@@ -6,7 +6,7 @@ line turns them into one line on stderr and exit code 2.
 
 from __future__ import annotations
 
-from model.exceptions import FileFormatError, GestureLabError
+from gesturelab.model.exceptions import FileFormatError, GestureLabError
 
 
 class BvhFormatError(FileFormatError):

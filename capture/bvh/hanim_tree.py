@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import replace
 
-from model.skeleton import Skeleton, default_skeleton
+from gesturelab.model.skeleton import Skeleton, default_skeleton
 
 
 def closed_joint_set(names: Iterable[str], skeleton: Skeleton, *, with_body: bool = True

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from model import quaternion as quat
+from gesturelab.model import quaternion as quat
 
 from .reader import BvhClip
 

@@ -38,7 +38,7 @@ from typing import Literal
 
 import numpy as np
 
-from model.skeleton import UNMODELLED_HANIM_JOINTS, default_skeleton
+from gesturelab.model.skeleton import UNMODELLED_HANIM_JOINTS, default_skeleton
 
 from .errors import BvhSkeletonError
 from .hanim_tree import reduced_skeleton

@@ -33,9 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from model import quaternion as quat
+from gesturelab.model import quaternion as quat
 
-from model.skeleton import default_skeleton
+from gesturelab.model.skeleton import default_skeleton
 
 from .kinematics import global_pose
 from .mapping import BodyMap

@@ -25,9 +25,9 @@ import os
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from model.files import write_text_atomic
-from model.gesture import Gesture
-from model.skeleton import UNMODELLED_HANIM_JOINTS, Skeleton, default_skeleton
+from gesturelab.model.files import write_text_atomic
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.skeleton import UNMODELLED_HANIM_JOINTS, Skeleton, default_skeleton
 
 from .errors import BvhSkeletonError
 from .hanim_tree import closed_joint_set, reduced_skeleton

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from model.gesture import Gesture
+from gesturelab.model.gesture import Gesture
 
 from .events import JointMotion
 

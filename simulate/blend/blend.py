@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from model.gesture import Gesture, expected_frame_range, sample_rotations
+from gesturelab.model.gesture import Gesture, expected_frame_range, sample_rotations
 
 from ..settings import default_profile
 from .align import Alignment, align_takes

@@ -24,8 +24,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from model import quaternion as quat
-from model.gesture import Gesture, sample_rotations
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture, sample_rotations
 
 from ..checks.ranges import span
 from ..findings import Finding

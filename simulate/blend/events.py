@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from model import quaternion as quat
-from model.gesture import Gesture, sample_rotations
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture, sample_rotations
 
 from ..smoothing import savgol
 

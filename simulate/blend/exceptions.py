@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from model.exceptions import GestureLabError
+from gesturelab.model.exceptions import GestureLabError
 
 
 class BlendError(GestureLabError, ValueError):

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from model.humanoid import Humanoid
+from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from ..settings import Profile

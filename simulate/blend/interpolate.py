@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from model import quaternion as quat
+from gesturelab.model import quaternion as quat
 
 from .space import BlendSpace
 

@@ -9,8 +9,8 @@ space validated.
 from __future__ import annotations
 
 
-from model.gesture import Gesture
-from model.humanoid import Humanoid
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from ..settings import Profile

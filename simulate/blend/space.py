@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from model.gesture import Gesture
+from gesturelab.model.gesture import Gesture
 
 from .exceptions import InconsistentTakesError, ParameterError
 

@@ -16,7 +16,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from model.humanoid import Humanoid
+from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from ..playback import Contact

@@ -31,8 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from model import quaternion as quat
-from model.gesture import Gesture
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture
 
 from ..findings import Finding
 from .ranges import findings_over, span

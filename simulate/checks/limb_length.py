@@ -26,8 +26,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from model.gesture import Gesture
-from model.humanoid import Humanoid
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from .ranges import findings_over, frame_ranges, span

@@ -11,8 +11,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from model import quaternion as quat
-from model.gesture import Gesture
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture
 
 from ..findings import Finding
 from .ranges import findings_over, frame_ranges, span

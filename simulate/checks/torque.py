@@ -13,7 +13,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from model.humanoid import Humanoid
+from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from .ranges import findings_over, span

@@ -25,10 +25,10 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from model import model_cache
-from model import quaternion as quat
-from model.gesture import Gesture
-from model.humanoid import Humanoid, build_humanoid
+from gesturelab.model import model_cache
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.humanoid import Humanoid, build_humanoid
 
 from ..findings import Finding
 from .ranges import findings_over, span

@@ -12,10 +12,10 @@ from typing import TextIO
 
 import numpy as np
 
-from model.gesture import Gesture
-from model.exceptions import GstFormatError
-from model.gst import QuaternionOrder
-from model.humanoid import Humanoid
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.exceptions import GstFormatError
+from gesturelab.model.gst import QuaternionOrder
+from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from ..report import TakeReport

@@ -13,8 +13,8 @@ from collections.abc import Iterator, Sequence
 import mujoco
 import numpy as np
 
-from model.gesture import Gesture
-from model.humanoid import Humanoid
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from .camera import CameraPose, fit_camera, take_extent

@@ -13,8 +13,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from model.exceptions import UnknownJointError
-from model.humanoid import Humanoid
+from gesturelab.model.exceptions import UnknownJointError
+from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 

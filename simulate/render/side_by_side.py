@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from PIL import Image, ImageDraw
 
-from model.gesture import Gesture
-from model.humanoid import Humanoid
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from .frames import render_frames

@@ -1,0 +1,1 @@
+"""The checks a take is held to."""

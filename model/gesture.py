@@ -21,6 +21,16 @@ from .exceptions import InvalidGestureError
 
 #: How far a stored quaternion's norm may stray from 1 in memory.
 UNIT_TOLERANCE = 1e-6
+#: Frame rates a take may have [Hz]: ten times the fastest motion capture
+#: (optical systems record at up to about 1000 Hz, the Flock of Birds at 144)
+#: down to one frame a second (below that no speed or torque can be judged).
+MIN_FRAMERATE_HZ, MAX_FRAMERATE_HZ = 1.0, 10_000.0
+#: The longest take [ms]: a day (a million frames at 50 Hz are 5.6 hours).
+MAX_DURATION_MS = 24 * 3600 * 1000.0
+#: The most parameters a take may have (gesture spaces have one to four).
+MAX_PARAMETERS = 64
+#: Words a `.gst` file uses for its own structure: no take or parameter is called so.
+RESERVED_NAMES = frozenset({"*", "nparameters", "framerate", "duration"})
 
 
 def expected_frame_range(duration_ms: float, framerate: float) -> tuple[int, int]:
@@ -63,25 +73,44 @@ class Gesture:
 
     def __post_init__(self) -> None:
         if (not isinstance(self.name, str) or not self.name or self.name != self.name.strip()
-                or self.name.startswith("#") or any(c in self.name for c in "\r\n\x0b\x0c")):
+                or self.name.startswith("#") or any(c in self.name for c in "\r\n\x0b\x0c\x00")
+                or self.name in RESERVED_NAMES):
             raise InvalidGestureError(
-                f"gesture name must be one non-empty line without surrounding spaces or a "
-                f"leading '#', got {self.name!r}")
+                f"gesture name must be one non-empty line without surrounding spaces, a "
+                f"leading '#' or a NUL, and not one of {', '.join(sorted(RESERVED_NAMES))}; "
+                f"got {self.name!r}")
         params: dict[str, float] = {}
         for k, v in dict(self.parameters).items():
-            if not isinstance(k, str) or not k or any(c.isspace() for c in k):
-                raise InvalidGestureError(f"parameter names must be single words, got {k!r}")
-            fv = float(v)
+            if (not isinstance(k, str) or not k or any(c.isspace() for c in k) or "\x00" in k
+                    or k.startswith("#") or k in RESERVED_NAMES or k == "name"):
+                raise InvalidGestureError(
+                    f"parameter names must be single words, not starting with '#' and not one "
+                    f"of name, {', '.join(sorted(RESERVED_NAMES))}; got {k!r}")
+            try:
+                fv = float(v)
+            except (TypeError, ValueError, OverflowError):
+                raise InvalidGestureError(f"parameter {k!r} must be a number, got {v!r}") from None
             if not np.isfinite(fv):
                 raise InvalidGestureError(f"parameter {k!r} must be finite, got {v!r}")
             params[k] = fv
+        if len(params) > MAX_PARAMETERS:
+            raise InvalidGestureError(f"a take has at most {MAX_PARAMETERS} parameters, got "
+                                      f"{len(params)}")
+        for text in (self.name, *params):
+            try:
+                text.encode("utf-8")
+            except UnicodeEncodeError:
+                raise InvalidGestureError(f"names must be text that UTF-8 can hold, got "
+                                          f"{text!r}") from None
         object.__setattr__(self, "parameters", MappingProxyType(params))
         fr = float(self.framerate)
         dur = float(self.duration_ms)
-        if not (np.isfinite(fr) and fr > 0):
-            raise InvalidGestureError(f"framerate must be > 0, got {self.framerate!r}")
-        if not (np.isfinite(dur) and dur > 0):
-            raise InvalidGestureError(f"duration must be > 0 ms, got {self.duration_ms!r}")
+        if not (np.isfinite(fr) and MIN_FRAMERATE_HZ <= fr <= MAX_FRAMERATE_HZ):
+            raise InvalidGestureError(f"framerate must be {MIN_FRAMERATE_HZ:g}-"
+                                      f"{MAX_FRAMERATE_HZ:g} Hz, got {self.framerate!r}")
+        if not (np.isfinite(dur) and 0 < dur <= MAX_DURATION_MS):
+            raise InvalidGestureError(f"duration must be > 0 and at most {MAX_DURATION_MS:.0f} "
+                                      f"ms (24 h), got {self.duration_ms!r}")
         object.__setattr__(self, "framerate", fr)
         object.__setattr__(self, "duration_ms", dur)
         joints = tuple(self.joints)

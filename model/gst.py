@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -20,7 +21,8 @@ import numpy as np
 
 from .exceptions import GstFormatError, InvalidGestureError, UnknownJointError
 from .files import write_text_atomic
-from .gesture import Gesture, expected_frame_range
+from .gesture import (MAX_DURATION_MS, MAX_FRAMERATE_HZ, MAX_PARAMETERS, MIN_FRAMERATE_HZ,
+                      Gesture, expected_frame_range)
 from .skeleton import canonical_joint_name, default_skeleton
 
 QuaternionOrder = Literal["wxyz", "xyzw"]
@@ -42,6 +44,11 @@ _OTHER_SPACE = re.compile(r"[^\S \t\r\n]")
 _DECIMAL_CHARS = str.maketrans("", "", "0123456789+-.eE")
 _SPLIT = re.compile(r"[ \t]+")
 _HEADER_KEYS = ("name", "nparameters", "framerate", "duration")
+# Bytes that may stand in the numbers of a joint line once its name is blanked.
+_NOT_NUMBER_BYTE = np.ones(256, dtype=bool)
+_NOT_NUMBER_BYTE[list(b"0123456789+-.eE \t\n")] = False
+_SPACE_BYTE = np.zeros(256, dtype=bool)
+_SPACE_BYTE[list(b" \t\n")] = True
 
 
 @dataclass(frozen=True)
@@ -64,9 +71,19 @@ class GstFile:
     warnings: tuple[str, ...] = ()
 
 
-def _lines(text: str) -> list[str]:
-    # Accept LF and CRLF (and a stray CR at the end of a line).
-    return text.replace("\r\n", "\n").split("\n")
+def _meaningful_lines(text: str) -> Iterator[tuple[int, str, int]]:
+    """(line number, stripped text, offset of the line in ``text``) of each line
+    that is neither blank nor a comment; lines end at LF (a CR before it is stripped)."""
+    pos, ln = 0, 1
+    while True:
+        nl = text.find("\n", pos)
+        end = len(text) if nl < 0 else nl
+        s = text[pos:end].strip(" \t\r")
+        if s and not s.startswith("#"):
+            yield ln, s, pos
+        if nl < 0:
+            return
+        pos, ln = nl + 1, ln + 1
 
 
 def _number(tok: str, path: str, lineno: int, what: str) -> float:
@@ -110,23 +127,16 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
         line = text[: text.index("\x00")].count("\n") + 1
         raise GstFormatError(path, line, "expected text, found a NUL byte")
 
-    # Meaningful lines: (lineno, stripped text), comments and blanks dropped.
-    content: list[tuple[int, str]] = []
-    for i, line in enumerate(_lines(text), start=1):
-        s = line.strip(" \t\r")
-        if not s or s.startswith("#"):
-            continue
-        content.append((i, s))
-    pos = 0
-    end_line = len(_lines(text))
+    # Meaningful lines (comments and blanks dropped), read one at a time: the
+    # header's few here, the key frames in one go below.
+    lines = _meaningful_lines(text)
+    end_line = text.count("\n") + 1
 
     def take(expect: str) -> tuple[int, str]:
-        nonlocal pos
-        if pos >= len(content):
+        item = next(lines, None)
+        if item is None:
             raise GstFormatError(path, end_line, f"expected {expect}, found end of file")
-        item = content[pos]
-        pos += 1
-        return item
+        return item[0], item[1]
 
     def key(name: str) -> None:
         ln, s = take(f"the key {name!r}")
@@ -142,7 +152,10 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     if not re.fullmatch(r"\+?\d+", s):
         raise GstFormatError(path, ln, f"expected the number of parameters (an integer >= 0), "
                                        f"found {s!r}")
-    nparams = int(s)
+    nparams = int(s) if len(s) < 10 else MAX_PARAMETERS + 1
+    if nparams > MAX_PARAMETERS:
+        raise GstFormatError(path, ln, f"expected at most {MAX_PARAMETERS} parameters, found "
+                                       f"{s[:20]!r}")
     params: dict[str, float] = {}
     for k in range(nparams):
         ln, s = take(f"parameter {k + 1} of {nparams} ('name value')")
@@ -164,13 +177,15 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     key("framerate")
     ln, s = take("the frame rate (frames per second)")
     framerate = _number(s, path, ln, "the frame rate (a number > 0)")
-    if not (np.isfinite(framerate) and framerate > 0):
-        raise GstFormatError(path, ln, f"expected a frame rate > 0, found {s!r}")
+    if not (np.isfinite(framerate) and MIN_FRAMERATE_HZ <= framerate <= MAX_FRAMERATE_HZ):
+        raise GstFormatError(path, ln, f"expected a frame rate of {MIN_FRAMERATE_HZ:g}-"
+                                       f"{MAX_FRAMERATE_HZ:g} fps, found {s[:40]!r}")
     key("duration")
     ln, s = take("the duration in ms")
     duration = _number(s, path, ln, "the duration in ms (a number > 0)")
-    if not (np.isfinite(duration) and duration > 0):
-        raise GstFormatError(path, ln, f"expected a duration > 0 ms, found {s!r}")
+    if not (np.isfinite(duration) and 0 < duration <= MAX_DURATION_MS):
+        raise GstFormatError(path, ln, f"expected a duration of more than 0 and at most "
+                                       f"{MAX_DURATION_MS:.0f} ms (24 h), found {s[:40]!r}")
 
     # Key frames. The loop only splits and indexes; numbers are converted in one go.
     skeleton = default_skeleton(2)
@@ -206,15 +221,17 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
                                  f"({', '.join(written[j] for j in col_of)}), found "
                                  f"{'; '.join(parts)}")
 
-    if pos >= len(content):
+    head = next(lines, None)
+    if head is None:
         raise GstFormatError(path, end_line, "expected key frames starting with '*', found end "
                                              "of file")
-    fast = _regular_frames(content[pos:], skeleton)
+    fast = _regular_body(text[head[2]:], head[0], skeleton)
     if fast is not None:
         joint_set, written, rot, line_grid, frame_lines = fast
-        nf, nj = rot.shape[:2]
-        content = []  # nothing left for the general loop
-    for ln, s in content[pos:]:
+        content: list[tuple[int, str]] = []  # nothing left for the general loop
+    else:
+        content = [head[:2]] + [(ln, s) for ln, s, _ in lines]
+    for ln, s in content:
         if s == "*":
             if frame_lines:
                 close_frame()
@@ -315,53 +332,85 @@ def _convert(tokens: list[str], slots: list, token_lines: list[int], nf: int,
     return rot, line_grid
 
 
-def _regular_frames(data: list[tuple[int, str]], skeleton):
-    """Fast path for the common file: every frame lists the joints in frame 1's order.
+def _regular_body(body: str, first_line: int, skeleton):
+    """Fast path for the common file: every frame lists the joints of frame 1 in its order.
 
-    Returns None whenever the file is anything else (the general loop then
-    reads it and reports any error precisely).
+    ``body`` is the text from the first frame's ``*`` to the end, ``first_line``
+    that line's number. Works on the bytes with numpy (about 10 bytes of
+    memory per byte of the body, linear in frames). Returns None whenever the
+    body is anything else (comments, blank lines, other whitespace, another
+    order...): the general loop then reads it and reports any error precisely.
     """
-    lines = [s for _, s in data]
-    if len(lines) < 2 or lines[0] != "*":
+    if "\r" in body:
+        body = body.replace("\r\n", "\n")  # one line end: the line numbers stay
+    if "#" in body or "\r" in body:
         return None
+    raw = body.encode("utf-8")
+    if raw.endswith(b"\n"):
+        raw = raw[:-1]
+    b = np.frombuffer(raw, dtype=np.uint8)
+    ends = np.flatnonzero(b == 10)
+    starts = np.concatenate([[0], ends + 1])
+    lengths = np.concatenate([ends, [b.size]]) - starts
+    n_lines = starts.size
+    if n_lines < 2 or lengths[0] != 1 or b[0] != ord("*"):
+        return None
+    star = (lengths == 1) & (b[np.minimum(starts, b.size - 1)] == ord("*"))
+    stars = np.flatnonzero(star)
+    nj = int(stars[1]) - 1 if stars.size > 1 else n_lines - 1
+    if nj < 1 or n_lines % (nj + 1) or stars.size != n_lines // (nj + 1):
+        return None
+    nf = n_lines // (nj + 1)
+    if np.any(stars != np.arange(nf) * (nj + 1)):
+        return None
+    grid = starts.reshape(nf, nj + 1)[:, 1:]  # start of each joint line
+    first = raw.split(b"\n", nj + 1)[1:nj + 1]
+    names_b = [ln.split(None, 1)[0] if ln.split(None, 1) else b"" for ln in first]
     try:
-        nj = lines.index("*", 1) - 1
-    except ValueError:
-        nj = len(lines) - 1
-    if nj < 1 or len(lines) % (nj + 1):
-        return None
-    nf = len(lines) // (nj + 1)
-    if lines[:: nj + 1].count("*") != nf:
-        return None
-    body = [ln for i, ln in enumerate(lines) if i % (nj + 1)]
-    joined = " ".join(body)
-    if _OTHER_SPACE.search(joined):
-        return None
-    toks = joined.split()
-    if len(toks) != nf * nj * 5:
-        return None
-    grid = np.array(toks, dtype=object).reshape(nf, nj, 5)
-    names = list(grid[0, :, 0])
-    if len(set(names)) != nj or not np.all(grid[:, :, 0] == grid[0:1, :, 0]):
-        return None
-    try:
+        names = [n.decode("ascii") for n in names_b]
         canon = [canonical_joint_name(n, skeleton) for n in names]
-    except UnknownJointError:
+    except (UnicodeDecodeError, UnknownJointError):
         return None
-    if len(set(canon)) != nj:
+    if len(set(names)) != nj or len(set(canon)) != nj:
         return None
-    flat = grid[:, :, 1:].ravel()
-    if "".join(flat).translate(_DECIMAL_CHARS):
-        return None  # nan, inf or something that is not a number: the general path says which
-    try:
-        rot = np.array(flat, dtype=np.float64).reshape(nf, nj, 4)
-    except ValueError:
+    buf = b.copy()
+    buf[starts[stars]] = 32  # the '*' lines become blank
+    for j, name in enumerate(names_b):
+        at = grid[:, j]
+        if np.any(lengths.reshape(nf, nj + 1)[:, j + 1] <= len(name)):
+            return None
+        for k, ch in enumerate(name + b" "):
+            col = buf[at + k]
+            if ch == 32:
+                if np.any((col != 32) & (col != 9)):
+                    return None
+            elif np.any(col != ch):
+                return None
+            buf[at + k] = 32  # the name goes: numbers only are left
+    if np.any(_NOT_NUMBER_BYTE[buf]):
+        return None  # nan, inf, other whitespace, letters: the general path says which
+    space = _SPACE_BYTE[buf]
+    token_start = np.flatnonzero(~space[1:] & space[:-1]) + 1
+    del space
+    if not _SPACE_BYTE[buf[0]]:
+        return None  # the first line is the first frame's '*', blanked
+    line_of = np.searchsorted(starts, token_start, side="right") - 1
+    per_line = np.bincount(line_of, minlength=n_lines).reshape(nf, nj + 1)
+    del token_start, line_of
+    if per_line[:, 0].any() or np.any(per_line[:, 1:] != 4):
         return None
-    line_nos = np.array([ln for ln, _ in data])
-    frame_lines = list(line_nos[:: nj + 1])
-    body_lines = np.array([ln for i, (ln, _) in enumerate(data) if i % (nj + 1)])
-    return (tuple(canon), dict(zip(canon, names, strict=True)), rot,
-            body_lines.reshape(nf, nj), frame_lines)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            values = np.fromstring(buf.tobytes(), dtype=np.float64, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+    if values.size != nf * nj * 4:
+        return None
+    rot = values.reshape(nf, nj, 4)
+    line_no = first_line + np.arange(n_lines).reshape(nf, nj + 1)
+    return (tuple(canon), dict(zip(canon, names, strict=True)), rot, line_no[:, 1:],
+            [int(x) for x in line_no[:, 0]])
 
 
 def _looks_like_other_order(rot: np.ndarray) -> bool:

@@ -10,6 +10,7 @@ no contacts, so that the floor and self-contact add no forces to them) and one
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import mujoco
@@ -18,10 +19,13 @@ import numpy as np
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid
+from gesturelab.model.skeleton import UNMODELLED_HANIM_JOINTS
 
 from .smoothing import savgol
 
 _CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+#: Frames played per chunk: full-size (chunk, nv) arrays exist for one chunk at a time.
+CHUNK_FRAMES = 4096
 
 
 @dataclass(frozen=True)
@@ -40,23 +44,74 @@ class Contact:
     depth: float
 
 
+@dataclass(frozen=True, eq=False)
+class Contacts:
+    """Penetrations deeper than the recording threshold, as parallel arrays.
+
+    One entry per MuJoCo contact: a take touching itself in every frame of a
+    million keeps about 20 bytes per contact, not a Python object each.
+
+    Attributes:
+        frame: shape (contacts,), frame index of each.
+        body1, body2: shape (contacts,), MuJoCo body ids (segments); the floor is body 0.
+        depth: shape (contacts,), penetration depth [m], > 0.
+    """
+
+    frame: np.ndarray
+    body1: np.ndarray
+    body2: np.ndarray
+    depth: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.frame.shape[0])
+
+    def __iter__(self) -> Iterator[Contact]:
+        for f, b1, b2, dep in zip(self.frame.tolist(), self.body1.tolist(),
+                                  self.body2.tolist(), self.depth.tolist(), strict=True):
+            yield Contact(f, b1, b2, dep)
+
+
+@dataclass(frozen=True, eq=False)
+class JointTorques:
+    """Inverse-dynamics torques of a take, kept at the size the checks use.
+
+    The magnitude for every modelled joint (``torque``), the full vector only
+    for the take's own joints (the feed-forward of ``tracking``): a
+    million-frame take keeps 0.6 GB, not the 1.7 GB of every component.
+
+    Attributes:
+        magnitude: shape (frames, njnt), |torque| of each joint [N m], by MuJoCo joint id.
+        joints: the take's modelled joints, in the humanoid's joint order.
+        vectors: shape (frames, len(joints), 3), their torques [N m] (joint frame).
+    """
+
+    magnitude: np.ndarray
+    joints: tuple[str, ...]
+    vectors: np.ndarray
+
+    def of(self, joint: str) -> np.ndarray:
+        """Shape (frames, 3): the torque of one of :attr:`joints` [N m].
+
+        Raises:
+            KeyError: ``joint`` is not one of the take's modelled joints.
+        """
+        if joint not in self.joints:
+            raise KeyError(f"no torque vectors kept for {joint!r}; kept: {', '.join(self.joints)}")
+        return self.vectors[:, self.joints.index(joint)]
+
+
 @dataclass(frozen=True)
 class Playback:
     """What playing a take on a humanoid gives.
 
     Attributes:
-        qpos: (frames, nq) joint positions (unit quaternions, w, x, y, z per joint).
-        qvel: (frames, nv) smoothed body-frame angular velocities [rad/s].
-        qacc: (frames, nv) smoothed angular accelerations [rad/s^2].
-        torque: (frames, nv) joint torques from inverse dynamics [N m] (fixed root, gravity).
+        torque: inverse-dynamics torques [N m] (fixed root, gravity): every
+            joint's magnitude, the take's joints' vectors.
         contacts: penetrations deeper than the recording threshold, every frame.
     """
 
-    qpos: np.ndarray
-    qvel: np.ndarray
-    qacc: np.ndarray
-    torque: np.ndarray
-    contacts: tuple[Contact, ...]
+    torque: JointTorques
+    contacts: Contacts
 
 
 def joint_velocities(qpos: np.ndarray, n_joints: int, dt: float, window_s: float,
@@ -97,52 +152,114 @@ def joint_velocities(qpos: np.ndarray, n_joints: int, dt: float, window_s: float
     return vel, acc
 
 
+def take_joints(g: Gesture, humanoid: Humanoid) -> tuple[tuple[str, ...], list[int]]:
+    """The take's joints the humanoid models, in its joint order, and their columns in ``g``."""
+    sk = humanoid.skeleton
+    cols: dict[str, int] = {}
+    for col, name in enumerate(g.joints):
+        if name in UNMODELLED_HANIM_JOINTS or name not in sk:
+            continue
+        canon = sk.canonical(name)
+        if canon in humanoid.joints:
+            cols[canon] = col
+    joints = tuple(j for j in humanoid.joints if j in cols)
+    return joints, [cols[j] for j in joints]
+
+
 def play(g: Gesture, humanoid: Humanoid, *, window_s: float = 0.18, order: int = 3,
          min_depth: float = 0.002, contacts: bool = True, dynamics: bool = True) -> Playback:
-    """Play ``g`` on ``humanoid``.
+    """Play ``g`` on ``humanoid``, :data:`CHUNK_FRAMES` frames at a time.
+
+    Joints the take does not list stay at the identity (velocity and
+    acceleration zero), so velocities are smoothed for the take's joints only;
+    full-size arrays (frames, nq or nv) exist for one chunk at a time, which
+    keeps memory linear in frames with a small constant (about 600 bytes a
+    frame for the LOA 2 humanoid).
 
     Args:
         window_s, order: Savitzky-Golay smoothing before differentiating [s], polynomial order.
         min_depth: penetrations shallower than this [m] are not recorded.
         contacts: run collision detection.
-        dynamics: run inverse dynamics.
+        dynamics: run inverse dynamics (else every torque is 0).
     """
     m = humanoid.model
     d = mujoco.MjData(m)
-    qpos = humanoid.qpos(g.joints, g.rotations)
-    nj = m.njnt
-    qvel, qacc = joint_velocities(qpos, nj, g.dt, window_s, order)
-    torque = np.zeros((g.n_frames, m.nv))
-    found: list[Contact] = []
+    n = g.n_frames
+    joints, cols = take_joints(g, humanoid)
+    nl = len(joints)
+    rot = np.ascontiguousarray(g.rotations[:, cols]).reshape(n, 4 * nl)
+    q_idx = np.array([humanoid.qpos_address(j) + k for j in joints for k in range(4)],
+                     dtype=np.intp)
+    v_idx = np.array([humanoid.dof_address(j) + k for j in joints for k in range(3)],
+                     dtype=np.intp)
+    if dynamics and nl:
+        vel, acc = joint_velocities(rot, nl, g.dt, window_s, order)
+    else:
+        vel = acc = np.zeros((n, 3 * nl))
+    magnitude = np.zeros((n, m.njnt))
+    vectors = np.zeros((n, nl, 3))
+    dof_of_joint = [int(a) for a in m.jnt_dofadr]
+    rest = np.zeros(m.nq)
+    rest[0::4] = 1.0  # only ball joints: every joint's w.
+    c_frame: list[np.ndarray] = []
+    c_body1: list[np.ndarray] = []
+    c_body2: list[np.ndarray] = []
+    c_depth: list[np.ndarray] = []
     body_of_geom = m.geom_bodyid
     flags = m.opt.disableflags
-    rne = np.zeros(m.nv)
     armature, damping = m.dof_armature, m.dof_damping
     try:
-        for i in range(g.n_frames):
-            d.qpos[:] = qpos[i]
-            mujoco.mj_kinematics(m, d)
+        for s in range(0, n, CHUNK_FRAMES):
+            e = min(n, s + CHUNK_FRAMES)
+            qpos = np.tile(rest, (e - s, 1))
+            qpos[:, q_idx] = rot[s:e]
+            qvel = np.zeros((e - s, m.nv))
+            qacc = np.zeros((e - s, m.nv))
+            qvel[:, v_idx] = vel[s:e]
+            qacc[:, v_idx] = acc[s:e]
+            torque = np.zeros((e - s, m.nv))
+            frames: list[int] = []
+            geoms: list[np.ndarray] = []
+            depths: list[np.ndarray] = []
+            for i in range(e - s):
+                d.qpos[:] = qpos[i]
+                mujoco.mj_kinematics(m, d)
+                if dynamics:
+                    # What mj_inverse gives with no constraints (tests hold them equal),
+                    # without its mass matrix and factorisation: recursive Newton-Euler
+                    # for M qacc + bias, plus the armature's inertia and the joints' damping.
+                    d.qvel[:] = qvel[i]
+                    d.qacc[:] = qacc[i]
+                    mujoco.mj_comPos(m, d)
+                    mujoco.mj_comVel(m, d)
+                    mujoco.mj_rne(m, d, 1, torque[i])
+                if contacts:
+                    m.opt.disableflags = flags & ~_CONTACT
+                    mujoco.mj_collision(m, d)
+                    if d.ncon:
+                        dist = d.contact.dist
+                        deep = np.flatnonzero(dist < -min_depth)
+                        if deep.size:
+                            frames.extend([s + i] * deep.size)
+                            geoms.append(d.contact.geom[deep])
+                            depths.append(-dist[deep])
             if dynamics:
-                # What mj_inverse gives with no constraints (tests hold them equal),
-                # without its mass matrix and factorisation: recursive Newton-Euler
-                # for M qacc + bias, plus the armature's inertia and the joints' damping.
-                d.qvel[:] = qvel[i]
-                d.qacc[:] = qacc[i]
-                mujoco.mj_comPos(m, d)
-                mujoco.mj_comVel(m, d)
-                mujoco.mj_rne(m, d, 1, rne)
-                torque[i] = rne + armature * qacc[i] + damping * qvel[i]
-            if contacts:
-                m.opt.disableflags = flags & ~_CONTACT
-                mujoco.mj_collision(m, d)
-                if d.ncon:
-                    dist = d.contact.dist
-                    deep = np.flatnonzero(dist < -min_depth)
-                    if deep.size:
-                        geoms = d.contact.geom[deep]
-                        for k, (g1, g2) in zip(deep, geoms, strict=True):
-                            found.append(Contact(i, int(body_of_geom[g1]),
-                                                 int(body_of_geom[g2]), float(-dist[k])))
+                torque = torque + armature * qacc + damping * qvel
+            for jid, a in enumerate(dof_of_joint):
+                magnitude[s:e, jid] = np.linalg.norm(torque[:, a:a + 3], axis=1)
+            vectors[s:e] = torque[:, v_idx].reshape(e - s, nl, 3)
+            if frames:
+                geom = np.concatenate(geoms)
+                c_frame.append(np.array(frames, dtype=np.int64))
+                c_body1.append(body_of_geom[geom[:, 0]].astype(np.int32))
+                c_body2.append(body_of_geom[geom[:, 1]].astype(np.int32))
+                c_depth.append(np.concatenate(depths))
     finally:
         m.opt.disableflags = flags
-    return Playback(qpos, qvel, qacc, torque, tuple(found))
+
+    def joined(parts: list[np.ndarray], dtype) -> np.ndarray:
+        return np.concatenate(parts) if parts else np.zeros(0, dtype=dtype)
+
+    return Playback(JointTorques(magnitude, joints, vectors),
+                    Contacts(joined(c_frame, np.int64), joined(c_body1, np.int32),
+                             joined(c_body2, np.int32), joined(c_depth, np.float64)))

@@ -43,10 +43,10 @@ def shoulder_profile(limit):
 def test_holding_the_arm_forward_needs_the_static_torque(humanoid):
     g = arm_forward_static()
     pb = play(g, humanoid)
-    a = humanoid.dof_address("r_shoulder")
     need = static_shoulder_torque(humanoid)
     assert 8.0 < need < 16.0  # a 3.75 kg arm, centre of mass about 0.3 m out
-    np.testing.assert_allclose(np.linalg.norm(pb.torque[:, a:a + 3], axis=1), need, rtol=1e-3)
+    np.testing.assert_allclose(np.linalg.norm(pb.torque.of("r_shoulder"), axis=1), need,
+                               rtol=1e-3)
     over = check_torques(pb.torque, humanoid, shoulder_profile(need * 0.95))
     (f,) = [f for f in over if f.where == "r_shoulder"]
     assert (f.check, f.unit, f.first_frame, f.last_frame) == ("torque", "N m", 0, N - 1)
@@ -110,20 +110,33 @@ def test_more_physics_steps_change_the_tracking_little(humanoid):
 
 
 def test_playback_torques_are_mujocos_inverse_dynamics(humanoid):
-    """The fast recursive Newton-Euler path gives what mj_inverse gives (no contacts)."""
+    """The fast recursive Newton-Euler path gives what mj_inverse gives (no contacts).
+
+    The oracle plays the take with every joint's velocity smoothed (the take's
+    joints only are, in playback): the torques must not change.
+    """
     import mujoco
+
+    from gesturelab.simulate.playback import joint_velocities
 
     g = flexion(12)
     pb = play(g, humanoid)
     m = humanoid.model
     d = mujoco.MjData(m)
+    qpos = humanoid.qpos(g.joints, g.rotations)
+    qvel, qacc = joint_velocities(qpos, m.njnt, g.dt, 0.18, 3)
     flags = m.opt.disableflags
     m.opt.disableflags = flags | int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     try:
         for i in (0, 20, 26, 31, 60):
-            d.qpos[:], d.qvel[:], d.qacc[:] = pb.qpos[i], pb.qvel[i], pb.qacc[i]
+            d.qpos[:], d.qvel[:], d.qacc[:] = qpos[i], qvel[i], qacc[i]
             mujoco.mj_inverse(m, d)
-            np.testing.assert_allclose(pb.torque[i], d.qfrc_inverse, atol=1e-9)
+            for j in pb.torque.joints:
+                a = humanoid.dof_address(j)
+                np.testing.assert_allclose(pb.torque.of(j)[i], d.qfrc_inverse[a:a + 3],
+                                           atol=1e-9)
+            mag = np.linalg.norm(d.qfrc_inverse.reshape(-1, 3), axis=1)
+            np.testing.assert_allclose(pb.torque.magnitude[i], mag, atol=1e-9)
     finally:
         m.opt.disableflags = flags
-    assert np.abs(pb.torque).max() > 10.0  # the take does load the shoulder
+    assert np.abs(pb.torque.magnitude).max() > 10.0  # the take does load the shoulder

@@ -38,8 +38,8 @@ def test_construction_copies_its_input(rng):
 @pytest.mark.parametrize("change, match", [
     (dict(rotations=np.zeros((3, 1, 4))), "unit quaternions"),
     (dict(rotations=np.ones((3, 2, 4)) / 2), r"shape \(frames, 1, 4\)"),
-    (dict(framerate=0.0), "framerate must be > 0"),
-    (dict(duration_ms=-1.0), "duration must be > 0"),
+    (dict(framerate=0.0), "framerate must be 1-10000 Hz"),
+    (dict(duration_ms=-1.0), "duration must be > 0 and at most"),
     (dict(duration_ms=1000.0), "means 49-51 frames, found 3"),
     (dict(joints=()), "at least one joint"),
     (dict(name=" g"), "gesture name"),

@@ -11,7 +11,6 @@ stand in for another person's) has its own, deeper limit, ``trunk_depth_cm``.
 
 from __future__ import annotations
 
-from collections import defaultdict
 from collections.abc import Mapping
 
 import numpy as np
@@ -19,20 +18,32 @@ import numpy as np
 from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
-from ..playback import Contact
+from ..playback import Contacts
 from .ranges import findings_over, span
 
 
-def _depth_series(contacts: tuple[Contact, ...], n_frames: int,
-                  key) -> dict[tuple, np.ndarray]:
-    series: dict[tuple, np.ndarray] = defaultdict(lambda: np.zeros(n_frames))
-    for c in contacts:
-        k = key(c)
+def _depth_series(contacts: Contacts, n_frames: int, key) -> dict[tuple, np.ndarray]:
+    """Per key, shape (n_frames,): the deepest penetration of its contacts in each frame [m].
+
+    ``key(body1, body2)`` names what a contact counts for (None: nothing);
+    it is asked once per pair of bodies, not once per contact.
+    """
+    series: dict[tuple, np.ndarray] = {}
+    if not len(contacts):
+        return series
+    pairs, which = np.unique(np.stack([contacts.body1, contacts.body2], axis=1), axis=0,
+                             return_inverse=True)
+    which = which.reshape(-1)
+    for p, (b1, b2) in enumerate(pairs.tolist()):
+        k = key(b1, b2)
         if k is None:
             continue
-        s = series[k]
-        s[c.frame] = max(s[c.frame], c.depth)
-    return dict(series)
+        s = series.get(k)
+        if s is None:
+            s = series[k] = np.zeros(n_frames)
+        sel = which == p
+        np.maximum.at(s, contacts.frame[sel], contacts.depth[sel])
+    return series
 
 
 #: Soft, compressible segments, whose shapes stand in for bodies of other shapes.
@@ -53,7 +64,7 @@ def unlisted_finger_segments(humanoid: Humanoid, joints: tuple[str, ...]) -> set
     return out
 
 
-def check_self_collision(contacts: tuple[Contact, ...], n_frames: int, humanoid: Humanoid,
+def check_self_collision(contacts: Contacts, n_frames: int, humanoid: Humanoid,
                          settings: Mapping, joints: tuple[str, ...] = ()) -> list[Finding]:
     """One finding per segment pair and run of frames deeper than the pair's limit.
 
@@ -68,10 +79,10 @@ def check_self_collision(contacts: tuple[Contact, ...], n_frames: int, humanoid:
     def body_name(b: int) -> str:
         return mujoco_name(m, b)
 
-    def key(c: Contact):
-        if c.body1 == 0 or c.body2 == 0:
+    def key(body1: int, body2: int):
+        if body1 == 0 or body2 == 0:
             return None
-        a, b = sorted((body_name(c.body1), body_name(c.body2)))
+        a, b = sorted((body_name(body1), body_name(body2)))
         if a in skip or b in skip:
             return None
         return (a, b)
@@ -90,15 +101,15 @@ def check_self_collision(contacts: tuple[Contact, ...], n_frames: int, humanoid:
     return out
 
 
-def check_ground(contacts: tuple[Contact, ...], n_frames: int, humanoid: Humanoid,
+def check_ground(contacts: Contacts, n_frames: int, humanoid: Humanoid,
                  settings: Mapping) -> list[Finding]:
     """One finding per segment and run of frames sunk deeper than ``max_depth_cm`` into the floor."""
     m = humanoid.model
 
-    def key(c: Contact):
-        if (c.body1 == 0) == (c.body2 == 0):
+    def key(body1: int, body2: int):
+        if (body1 == 0) == (body2 == 0):
             return None
-        return (mujoco_name(m, c.body2 if c.body1 == 0 else c.body1),)
+        return (mujoco_name(m, body2 if body1 == 0 else body1),)
 
     limit = float(settings["max_depth_cm"])
     out: list[Finding] = []

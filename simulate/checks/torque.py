@@ -11,11 +11,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-import numpy as np
+import mujoco
 
 from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
+from ..playback import JointTorques
 from .ranges import findings_over, span
 
 _SPINE = {"sacroiliac", "vl5", "vl3", "vl1", "vt10", "vt6", "vt1"}
@@ -53,12 +54,12 @@ def torque_limits(humanoid: Humanoid, settings: Mapping) -> dict[str, float]:
     return out
 
 
-def check_torques(torque: np.ndarray, humanoid: Humanoid, settings: Mapping,
+def check_torques(torque: JointTorques, humanoid: Humanoid, settings: Mapping,
                   joints: tuple[str, ...] | None = None) -> list[Finding]:
     """Runs of frames where a joint's torque magnitude exceeds its limit.
 
     Args:
-        torque: (frames, nv) from inverse dynamics [N m].
+        torque: the take's inverse-dynamics torques (:func:`playback.play`).
         joints: the joints to check (default: every modelled joint but the root).
     """
     limits = torque_limits(humanoid, settings)
@@ -67,8 +68,9 @@ def check_torques(torque: np.ndarray, humanoid: Humanoid, settings: Mapping,
     for j in joints or tuple(limits):
         if j not in limits:
             continue
-        a = humanoid.dof_address(j)
-        mag = np.linalg.norm(torque[:, a:a + 3], axis=1)
+        jid = mujoco.mj_name2id(humanoid.model, mujoco.mjtObj.mjOBJ_JOINT,
+                                humanoid.skeleton.canonical(j))
+        mag = torque.magnitude[:, jid]
 
         def message(worst, lim, f0, f1, w, j=j):
             return f"{j} needs {worst:.0f} N m at {span(f0, f1)} (limit {lim:.0f} N m for {who})"

@@ -31,6 +31,7 @@ from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid, build_humanoid
 
 from ..findings import Finding
+from ..playback import JointTorques
 from .ranges import findings_over, span
 from .torque import torque_limits
 
@@ -108,7 +109,7 @@ def _cached_model(humanoid: Humanoid, joints, limits, damping, timestep
     return hit
 
 
-def simulate_tracking(g: Gesture, humanoid: Humanoid, feedforward: np.ndarray,
+def simulate_tracking(g: Gesture, humanoid: Humanoid, feedforward: JointTorques,
                       settings: Mapping, torque_settings: Mapping) -> TrackingResult:
     """Run the tracking simulation.
 
@@ -121,7 +122,7 @@ def simulate_tracking(g: Gesture, humanoid: Humanoid, feedforward: np.ndarray,
     its bandwidth (a 3.75 kg arm at 12 N m/rad/kg swings at about 2 Hz).
 
     Args:
-        feedforward: (frames, nv of the full humanoid) inverse-dynamics torques [N m].
+        feedforward: the take's inverse-dynamics torques (:func:`playback.play`) [N m].
         settings: the ``[tracking]`` section; torque_settings the ``[torque]`` one.
     """
     # The kept joints in model order (the reduced model's qpos and dof order).
@@ -143,8 +144,7 @@ def simulate_tracking(g: Gesture, humanoid: Humanoid, feedforward: np.ndarray,
 
     ref = quat.align_hemisphere(g.rotations[:, [listed[j] for j in joints]], axis=0)
     q_ref = ref.reshape(g.n_frames, 4 * nj)
-    ff = np.concatenate([feedforward[:, humanoid.dof_address(j):humanoid.dof_address(j) + 3]
-                         for j in joints], axis=1)
+    ff = np.concatenate([feedforward.of(j) for j in joints], axis=1)
     ff_mid = 0.5 * (ff[1:] + ff[:-1])
     v_mid = quat.angular_velocity(ref, g.dt).reshape(-1, 3 * nj)
     base = ff_mid + damp * v_mid  # the part of each frame's control known in advance

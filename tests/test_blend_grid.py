@@ -79,3 +79,30 @@ def test_region_descriptions():
     assert describe_region(("speed", "size"), np.array([0.4, 0.6]), np.array([0.8, 1.0])) == \
         "speed 0.4-0.8 x size 0.6-1"
     assert describe_region(("speed",), np.array([0.5]), np.array([0.5])) == "speed 0.5"
+
+
+def test_a_blend_finding_has_frames_of_the_take_it_is_reported_on(avatar):
+    """Issue 13: frames 64-118 of a slow blend were reported on a 99-frame take."""
+    takes = _read("cross")
+    found = library_findings(takes, PROFILE, avatar, blend_grid=5)
+    path, take = takes[0]
+    (f,) = found[path]
+    assert 0 <= f.first_frame <= f.worst_frame <= f.last_frame < take.n_frames
+    assert "of that blend, at frames " in f.message
+    assert f"at frames {f.frames} of this take" in f.message
+
+
+def test_take_frames_maps_through_the_time_alignment():
+    takes = _read("cross")
+    b = blender([g for _, g in takes], [p for p, _ in takes])
+    sp = b.space
+    for i, g in enumerate(sp.takes):
+        # At a recorded take's own point the blend is that take: its frames are its own.
+        frames = list(range(0, g.n_frames, 7)) + [g.n_frames - 1]
+        assert b.take_frames(sp.points[i], frames, take=i) == frames
+    slow = next(i for i, g in enumerate(sp.takes) if g.n_frames > 150)
+    fast = next(i for i, g in enumerate(sp.takes) if g.n_frames < 150)
+    # A slow blend's last frame is the fast take's last; its middle is near the middle.
+    n_slow, n_fast = sp.takes[slow].n_frames, sp.takes[fast].n_frames
+    first, last = b.take_frames(sp.points[slow], [0, n_slow - 1], take=fast)
+    assert (first, last) == (0, n_fast - 1)

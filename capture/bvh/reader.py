@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from gesturelab.model.gesture import MAX_DURATION_MS, MAX_FRAMERATE_HZ, MIN_FRAMERATE_HZ
+
 from .errors import BvhFormatError
 
 #: The six channel names of the format, in canonical spelling.
@@ -184,10 +186,10 @@ def _channels(t: _Tokens, line: int, joint: str) -> tuple[str, ...]:
     if not _INT.fullmatch(tok):
         raise BvhFormatError(t.path, ln, f"expected a channel count after CHANNELS of joint "
                              f"{joint!r}, found {tok!r}")
-    n = int(tok)
+    n = int(tok) if len(tok) < 6 else 10**6
     if n > 6:
         raise BvhFormatError(t.path, ln, f"expected at most 6 channels for joint {joint!r}, "
-                             f"found {n}")
+                             f"found {tok[:20]}")
     out: list[str] = []
     for k in range(n):
         name, ln = t.next(f"{n} channel names for joint {joint!r}")
@@ -316,7 +318,11 @@ def _motion(lines: list[str], start: int, n_channels: int, path: str
     m = _FRAMES.fullmatch(lines[i].strip())
     if not m or not _INT.fullmatch(m.group(1).strip()):
         raise BvhFormatError(path, i + 1, f"expected 'Frames: N', found {lines[i].strip()!r}")
-    declared = int(m.group(1).strip())
+    digits = m.group(1).strip()
+    if len(digits) > 12:  # a trillion frames: more than any file holds
+        raise BvhFormatError(path, i + 1, f"expected 'Frames: N' with N a frame count, found "
+                             f"{digits[:20]}... ({len(digits)} digits)")
+    declared = int(digits)
     frames_line = i + 1
     i = _next_content(lines, i + 1)
     if i >= len(lines):
@@ -327,8 +333,14 @@ def _motion(lines: list[str], start: int, n_channels: int, path: str
         raise BvhFormatError(path, i + 1, f"expected 'Frame Time: seconds', found "
                              f"{lines[i].strip()!r}")
     frame_time = float(value)
-    if not (math.isfinite(frame_time) and frame_time > 0):
-        raise BvhFormatError(path, i + 1, f"expected a Frame Time > 0 s, found {value}")
+    shortest, longest = 1.0 / MAX_FRAMERATE_HZ, 1.0 / MIN_FRAMERATE_HZ
+    if not (math.isfinite(frame_time) and shortest <= frame_time <= longest):
+        raise BvhFormatError(path, i + 1, f"expected a Frame Time of {shortest:g}-{longest:g} s "
+                             f"({MIN_FRAMERATE_HZ:g}-{MAX_FRAMERATE_HZ:g} frames a second), "
+                             f"found {value[:40]}")
+    if declared * frame_time > MAX_DURATION_MS / 1000.0:
+        raise BvhFormatError(path, frames_line, f"expected at most {MAX_DURATION_MS / 1000:.0f} s "
+                             f"(24 h) of motion, found {declared} frames of {frame_time:g} s")
     data_lines: list[int] = []
     rows: list[list[str]] = []
     for k in range(i + 1, len(lines)):

@@ -123,12 +123,28 @@ def build_tree(clip: BvhClip) -> Tree:
     for i in reversed(range(n)):  # children come after their parents
         site = max((float(np.linalg.norm(s)) for s in clip.joints[i].end_sites), default=0.0)
         reach[i] = max([site] + [lengths[c] + reach[c] for c in kids[i]])
+    # The longest branch below each joint, and the second longest (beside the
+    # longest, a child's siblings offer that one): linear in joints, however
+    # many children a joint has.
+    branch = lengths + reach
+    best = np.full(n, -np.inf)
+    best_child = np.full(n, -1)
+    second = np.full(n, -np.inf)
+    for c in range(n):
+        p = parent[c]
+        if p < 0:
+            continue
+        if branch[c] > best[p]:
+            second[p], best[p], best_child[p] = best[p], branch[c], c
+        elif branch[c] > second[p]:
+            second[p] = branch[c]
+    site_of = [max((float(np.linalg.norm(s)) for s in j.end_sites), default=0.0)
+               for j in clip.joints]
     up = np.zeros(n)
     for i in range(n):
         p = parent[i]
         if p < 0:
             continue
-        site = max((float(np.linalg.norm(s)) for s in clip.joints[p].end_sites), default=0.0)
-        others = [lengths[c] + reach[c] for c in kids[p] if c != i]
-        up[i] = lengths[i] + max([up[p], site] + others)
+        other = second[p] if best_child[p] == i else best[p]
+        up[i] = lengths[i] + max(up[p], site_of[p], other)
     return Tree(parent, tuple(tuple(k) for k in kids), offsets, pos, sites, reach, up)

@@ -68,28 +68,63 @@ class Blender:
             point = sp.point(dict(zip(sp.parameters, np.asarray(params, float), strict=True)))
         return self._blend_at(point)
 
-    def _blend_at(self, point: np.ndarray) -> Gesture:
+    def _timeline(self, point: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """The blend's weights, live takes, key times [s] and duration [ms] at ``point``."""
         sp = self.space
         w = self.weights.at(point)
         live = np.flatnonzero(np.abs(w) > 1e-15)
         fr = self.framerate
-        keys = self.alignment.key_times
-        kb = weighted_values(keys[live], w[live])
+        kb = weighted_values(self.alignment.key_times[live], w[live])
         kb = _increasing(kb, 0.25 / fr)
         duration_ms = float(weighted_values([sp.takes[i].duration_ms for i in live], w[live]))
         duration_ms = round(max(duration_ms, 1000.0 / fr), 3)
+        return w, live, kb, duration_ms
+
+    def _frame_times(self, kb: np.ndarray, duration_ms: float) -> np.ndarray:
+        """Shape (frames,): the blend's frame times [s] on its key times ``kb``."""
+        fr = self.framerate
         n = max(1, int(round(duration_ms / 1000.0 * fr)))
         lo, hi = expected_frame_range(duration_ms, fr)
         n = min(max(n, lo), hi)
-        t = np.arange(n) * (kb[-1] / (n - 1)) if n > 1 else np.zeros(1)
+        return np.arange(n) * (kb[-1] / (n - 1)) if n > 1 else np.zeros(1)
+
+    def take_frames(self, point: np.ndarray, frames: Sequence[int], take: int = 0) -> list[int]:
+        """Frames of the blend at ``point`` as frames of one recorded take.
+
+        Both are mapped through the time alignment: a blend frame at the
+        blend's key times ``kb`` is the take's frame at the same phase between
+        the same key events (the start, each key, the end), rounded to the
+        nearest frame.
+
+        Args:
+            point: shape (parameters,), the blend's parameter point.
+            frames: frame indices of that blend.
+            take: index of the recorded take in :attr:`space`.
+
+        Returns:
+            One frame index of the take per given frame, within its frames.
+        """
+        _, _, kb, duration_ms = self._timeline(np.asarray(point, dtype=float))
+        t = self._frame_times(kb, duration_ms)
+        g = self.space.takes[take]
+        at = np.clip(np.asarray(frames, dtype=int), 0, t.size - 1)
+        times = np.interp(t[at], kb, self.alignment.key_times[take])
+        return [int(v) for v in np.clip(np.rint(times * g.framerate), 0, g.n_frames - 1)]
+
+    def _blend_at(self, point: np.ndarray) -> Gesture:
+        sp = self.space
+        w, live, kb, duration_ms = self._timeline(point)
+        keys = self.alignment.key_times
+        t = self._frame_times(kb, duration_ms)
         samples = np.stack([
             sample_rotations(sp.takes[i].rotations, sp.takes[i].times,
                              np.interp(t, kb, keys[i])) for i in live])
         rot = weighted_rotation_mean(samples, w[live])
         params = {p: float(v) for p, v in zip(sp.parameters, point, strict=True)}
         first = sp.takes[live[int(np.argmax(w[live]))]]
-        return Gesture(name=sp.name, parameters=params, framerate=fr, duration_ms=duration_ms,
-                       joints=first.joints, rotations=rot)
+        return Gesture(name=sp.name, parameters=params, framerate=self.framerate,
+                       duration_ms=duration_ms, joints=first.joints, rotations=rot)
 
 
 def _increasing(k: np.ndarray, gap: float) -> np.ndarray:

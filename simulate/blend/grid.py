@@ -11,6 +11,13 @@ pair), naming the worst place and the others, e.g.
 
 Sample points that coincide with a recorded take are that take (a blend there
 reproduces it), so they are not blended again: they carry the take's own findings.
+
+A region's finding is reported on the gesture's first take (its file), so its
+frames are that take's: the worst blend's frames mapped through the time
+alignment (the same phase between the same key events, :meth:`Blender.take_frames`),
+always within the take. The blend's own frames are in the message. A GitHub
+annotation then points at the take's lines of that moment of the gesture, and
+its video marks the frames where the take is where the blend fails.
 """
 
 from __future__ import annotations
@@ -157,14 +164,18 @@ def validate_blend_space(blender: Blender, profile: Profile, humanoid: Humanoid,
             region = describe_region(sp.parameters, box.min(axis=0), box.max(axis=0))
             at = ", ".join(f"{p} {_fmt(v)}" for p, v in zip(sp.parameters, point_of[worst_cell],
                                                              strict=True))
+            # The finding is the first take's (it is reported on that file): its frames
+            # are that take's, at the same phase of the gesture as the blend's.
+            first, last, worst = blender.take_frames(
+                point_of[worst_cell], [w.first_frame, w.last_frame, w.worst_frame], take=0)
+            mapped = f"{first}" if first == last else f"{first}-{last}"
             msg = (f"{region}: {check} {w.where}{others} in {len(comp)} of {len(samples)} "
                    f"sampled blends of {sp.name!r} although the recorded takes pass (worst "
-                   f"{w.value:.3g} {w.unit} at {at}, frames {w.frames}; limit {w.limit:.3g} "
-                   f"{w.unit})")
+                   f"{w.value:.3g} {w.unit} at {at}, frames {w.frames} of that blend, at "
+                   f"frames {mapped} of this take; limit {w.limit:.3g} {w.unit})")
             out.append(Finding(check="blend", severity=severity, where=w.where,
-                               first_frame=w.first_frame, last_frame=w.last_frame,
-                               value=w.value, limit=w.limit, unit=w.unit, message=msg,
-                               worst_frame=w.worst_frame))
+                               first_frame=first, last_frame=last, value=w.value,
+                               limit=w.limit, unit=w.unit, message=msg, worst_frame=worst))
     return BlendSpaceReport(parameters=sp.parameters, samples=tuple(samples),
                             findings=tuple(sorted(out, key=Finding.sort_key)),
                             take_failures=take_fail)

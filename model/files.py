@@ -7,10 +7,23 @@ import tempfile
 from pathlib import Path
 
 
+def new_file_mode() -> int:
+    """The permission bits a plain ``open(path, "w")`` gives a new file: 0o666 less the umask.
+
+    (0o644 under the usual umask 022.) The temporary files of
+    :func:`write_text_atomic` are created private (0o600) and get this mode
+    before they are renamed into place.
+    """
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
     """Write ``text`` (UTF-8, LF) to ``path`` through a temporary file renamed into place.
 
-    The folder is created when missing. On any failure (or an interruption)
+    The folder is created when missing. The file gets the mode a plain write
+    would give it (:func:`new_file_mode`). On any failure (or an interruption)
     the temporary file is removed and an existing file at ``path`` is untouched.
     """
     p = Path(path)
@@ -19,6 +32,7 @@ def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
             f.write(text)
+            os.fchmod(f.fileno(), new_file_mode())
         os.replace(tmp, p)
     except BaseException:
         if os.path.exists(tmp):

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 from gesturelab.model.exceptions import GestureLabError
 
+from .escapes import printable
 from .report import EXIT_BAD_INPUT, EXIT_OK
 
 
@@ -140,7 +141,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return _dispatch(args)
     except GestureLabError as e:
-        print(f"gesturelab: {e}", file=sys.stderr)
+        print(f"gesturelab: {printable(str(e))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("gesturelab: interrupted", file=sys.stderr)

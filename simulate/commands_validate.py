@@ -12,6 +12,7 @@ from gesturelab.model.exceptions import GestureLabError
 from gesturelab.model.gesture import Gesture
 
 from .io import write_text_atomic
+from .escapes import printable
 from .library import discover
 from .report import EXIT_BAD_INPUT, TakeReport, exit_code, format_summary, format_take
 from .settings import Profile, profile_for
@@ -117,13 +118,13 @@ def run_info(args: argparse.Namespace) -> int:
     """Describe each take; 0 when every file reads, 2 otherwise."""
     found = discover(args.paths)
     order = "xyzw" if args.xyzw else "wxyz"
-    for path, why in found.problems:
-        print(f"gesturelab: {path}: {why}", file=sys.stderr)
-    bad = bool(found.problems)
+    for path, why in found.problems + found.unreadable:
+        print(f"gesturelab: {printable(path)}: {why}", file=sys.stderr)
+    bad = bool(found.problems or found.unreadable)
     for f in found.files:
         r, _ = read_take_report(f, order=order)
         if r.error is not None:
-            print(f"gesturelab: {r.error}", file=sys.stderr)
+            print(f"gesturelab: {printable(r.error)}", file=sys.stderr)
             bad = True
             continue
         print(format_take(r).replace("PASS ", "", 1))
@@ -135,7 +136,7 @@ def run_validate(args: argparse.Namespace) -> int:
     found = discover(args.paths)
     order = "xyzw" if args.xyzw else "wxyz"
     for path, why in found.problems:
-        print(f"gesturelab: {path}: {why}", file=sys.stderr)
+        print(f"gesturelab: {printable(path)}: {why}", file=sys.stderr)
     for body in (args.performer, args.avatar):
         if body is not None:
             read_body_profile(body)  # a bad body profile is one error, before any work
@@ -157,6 +158,8 @@ def run_validate(args: argparse.Namespace) -> int:
     reports = [r for r, _ in results]
     reports = _with_library_findings(reports, [g for _, g in results], tasks, profiles,
                                      found.roots, args)
+    # What a directory holds but cannot be read is unreadable, in every report.
+    reports += [TakeReport(path=path, error=f"{path}: {why}") for path, why in found.unreadable]
     if args.format == "github" or args.json or args.junit:
         from .output import github_annotations, to_json, to_junit
     if args.format == "github":
@@ -164,7 +167,7 @@ def run_validate(args: argparse.Namespace) -> int:
     else:
         for r in reports:
             if r.error is not None:
-                print(f"gesturelab: {r.error}", file=sys.stderr)
+                print(f"gesturelab: {printable(r.error)}", file=sys.stderr)
             print(format_take(r))
         print(format_summary(reports))
     if args.render is not None:
@@ -172,7 +175,8 @@ def run_validate(args: argparse.Namespace) -> int:
 
         by_path = {f: profiles[root] for f, root in zip(found.files, found.roots, strict=True)}
         try:
-            render_validated(list(zip(reports, [g for _, g in results], strict=True)), args,
+            render_validated(list(zip(reports[:len(results)], [g for _, g in results],
+                                      strict=True)), args,
                              by_path)
         except GestureLabError as e:
             print(f"gesturelab: {e}", file=sys.stderr)

@@ -1,8 +1,17 @@
-"""Finding the takes of a gesture library on disk."""
+"""Finding the takes of a gesture library on disk.
+
+Directories are searched recursively, following symbolic links to folders
+(each folder is searched once, so a link back up the tree ends there). Hidden
+files and folders (a name starting with ``.``) are not searched. Nothing is
+skipped silently: a folder that cannot be listed, a take file that cannot be
+opened or a broken link is reported as unreadable.
+"""
 
 from __future__ import annotations
 
 import os
+import stat
+from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,13 +26,72 @@ class Discovered:
 
     Attributes:
         files: take files, in the order given (directories sorted, recursively).
-        problems: (path, what is wrong) for paths that do not exist or hold no takes.
+        problems: (path, what is wrong) for paths given that do not exist or hold no takes.
         roots: for each file, the directory argument it was found under (or its own folder).
+        unreadable: (path, what is wrong) for what was found inside the directories
+            given but cannot be read: folders that cannot be listed, take files that
+            cannot be opened, broken links.
     """
 
     files: tuple[str, ...]
     problems: tuple[tuple[str, str], ...]
     roots: tuple[str, ...]
+    unreadable: tuple[tuple[str, str], ...] = ()
+
+
+def _why(e: OSError) -> str:
+    return e.strerror or type(e).__name__
+
+
+def search_directory(root: str, suffixes: tuple[str, ...] = TAKE_SUFFIXES
+                     ) -> tuple[list[str], list[tuple[str, str]]]:
+    """Take files under ``root`` (sorted), and what under it cannot be read.
+
+    Symbolic links to folders are followed, breadth first (a folder is found by
+    its shortest path); a folder already searched (by any path: a link loop,
+    or two links to one folder) is not searched again.
+
+    Returns:
+        (files, unreadable): file paths under ``root`` as ``root/...``, and
+        (path, reason) pairs.
+    """
+    files: list[str] = []
+    unreadable: list[tuple[str, str]] = []
+    seen: set[tuple[int, int]] = set()
+    queue = deque([str(Path(root))])  # as pathlib writes it: gestures/, ./gestures -> gestures
+    while queue:
+        folder = queue.popleft()
+        try:
+            st = os.stat(folder)
+            key = (st.st_dev, st.st_ino)
+            if key in seen:
+                continue
+            seen.add(key)
+            with os.scandir(folder) as it:
+                entries = sorted(it, key=lambda e: e.name)
+        except OSError as e:
+            unreadable.append((folder, f"cannot read this folder: {_why(e)}"))
+            continue
+        for entry in entries:
+            if entry.name.startswith("."):
+                continue
+            path = os.path.join(folder, entry.name)
+            try:
+                mode = os.stat(path).st_mode  # follows links
+            except FileNotFoundError:
+                unreadable.append((path, "broken symbolic link"))
+                continue
+            except OSError as e:
+                unreadable.append((path, f"cannot read: {_why(e)}"))
+                continue
+            if stat.S_ISDIR(mode):
+                queue.append(path)
+            elif stat.S_ISREG(mode) and os.path.splitext(entry.name)[1].lower() in suffixes:
+                if not os.access(path, os.R_OK):
+                    unreadable.append((path, "cannot read: Permission denied"))
+                    continue
+                files.append(path)
+    return sorted(files), sorted(unreadable)
 
 
 def discover(paths: Iterable[str | os.PathLike[str]],
@@ -36,6 +104,7 @@ def discover(paths: Iterable[str | os.PathLike[str]],
     files: list[str] = []
     roots: list[str] = []
     problems: list[tuple[str, str]] = []
+    unreadable: list[tuple[str, str]] = []
     seen: set[str] = set()
 
     def add(f: str, root: str) -> None:
@@ -49,15 +118,14 @@ def discover(paths: Iterable[str | os.PathLike[str]],
         ps = os.fspath(p)
         path = Path(ps)
         if path.is_dir():
-            found = sorted(str(f) for f in path.rglob("*")
-                           if f.is_file() and f.suffix.lower() in suffixes
-                           and not any(part.startswith(".") for part in f.relative_to(path).parts))
-            if not found:
+            found, bad = search_directory(ps, suffixes)
+            if not found and not bad:
                 problems.append((ps, f"no {'/'.join(suffixes)} files found in this directory"))
+            unreadable.extend(bad)
             for f in found:
                 add(f, ps)
         elif path.exists():
             add(ps, str(path.parent))
         else:
             problems.append((ps, "no such file or directory"))
-    return Discovered(tuple(files), tuple(problems), tuple(roots))
+    return Discovered(tuple(files), tuple(problems), tuple(roots), tuple(unreadable))

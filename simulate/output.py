@@ -6,6 +6,7 @@ import json
 from collections.abc import Sequence
 from xml.etree import ElementTree as ET
 
+from .escapes import printable, xml_safe
 from .report import TakeReport, format_summary
 
 
@@ -26,30 +27,37 @@ def to_json(reports: Sequence[TakeReport], settings: dict | None) -> str:
 
 
 def to_junit(reports: Sequence[TakeReport]) -> str:
-    """A JUnit XML document: each take a test case, failing on its error findings."""
+    """A JUnit XML document: each take a test case, failing on its error findings.
+
+    Text XML cannot hold (control characters in a take's name or path) is
+    escaped (:func:`escapes.xml_safe`): the document always parses.
+    """
+    x = xml_safe
     suite = ET.Element("testsuite", name="gesturelab validate", tests=str(len(reports)),
                        failures=str(sum(r.verdict == "fail" for r in reports)),
                        errors=str(sum(r.verdict == "unreadable" for r in reports)), skipped="0")
     for r in reports:
-        case = ET.SubElement(suite, "testcase", classname=r.name or "unreadable", name=r.path)
+        case = ET.SubElement(suite, "testcase", classname=x(r.name or "unreadable"),
+                             name=x(r.path))
         if r.error is not None:
-            ET.SubElement(case, "error", message=r.error, type="unreadable").text = r.error
+            ET.SubElement(case, "error", message=x(r.error), type="unreadable").text = x(r.error)
             continue
         errors = [f for f in r.findings if f.severity == "error"]
         if errors:
-            fail = ET.SubElement(case, "failure", message=errors[0].message, type=errors[0].check)
-            fail.text = "\n".join(f"{f.severity}: {f.check}: {f.message}" for f in r.findings)
+            fail = ET.SubElement(case, "failure", message=x(errors[0].message),
+                                 type=x(errors[0].check))
+            fail.text = x("\n".join(f"{f.severity}: {f.check}: {f.message}" for f in r.findings))
         other = [f"{f.severity}: {f.check}: {f.message}" for f in r.findings
                  if f.severity != "error"] + [f"note: {n}" for n in r.notes]
         if other:
-            ET.SubElement(case, "system-out").text = "\n".join(other)
+            ET.SubElement(case, "system-out").text = x("\n".join(other))
     ET.indent(suite)
     return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(suite, encoding="unicode") + \
         "\n"
 
 
 def _escape_data(s: str) -> str:
-    return s.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+    return printable(s.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A"))
 
 
 def _escape_prop(s: str) -> str:

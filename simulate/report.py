@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
+from .escapes import printable
 from .findings import Finding
 
 Verdict = Literal["pass", "fail", "unreadable"]
@@ -84,10 +85,15 @@ def exit_code(reports: Sequence[TakeReport]) -> int:
 
 
 def format_take(r: TakeReport) -> str:
-    """The text report of one take: a summary line, then its findings, worst first."""
+    """The text report of one take: a summary line, then its findings, worst first.
+
+    Text from files (path, name, parameters, messages) is shown with control
+    characters escaped (:func:`escapes.printable`): nothing drives the terminal.
+    """
+    p = printable
     if r.error is not None:
-        return f"ERROR {r.path}: {r.error}"
-    params = " ".join(f"{k}={v:g}" for k, v in r.parameters) or "-"
+        return f"ERROR {p(r.path)}: {p(r.error)}"
+    params = " ".join(f"{p(k)}={v:g}" for k, v in r.parameters) or "-"
     n_err = sum(f.severity == "error" for f in r.findings)
     n_warn = len(r.findings) - n_err
     tag = {"pass": "PASS", "fail": "FAIL"}[r.verdict]
@@ -96,13 +102,13 @@ def format_take(r: TakeReport) -> str:
         counts.append(f"{n_err} error{'s' if n_err != 1 else ''}")
     if n_warn:
         counts.append(f"{n_warn} warning{'s' if n_warn != 1 else ''}")
-    lines = [f"{tag:<5}{r.path}  {r.name} [{params}] {r.frames} frames, "
+    lines = [f"{tag:<5}{p(r.path)}  {p(r.name)} [{params}] {r.frames} frames, "
              f"{r.duration_ms / 1000:.2f} s at {r.framerate:g} fps, joints "
              f"{', '.join(r.joints)}" + (f"  ({'; '.join(counts)})" if counts else "")]
     for f in r.findings:
-        lines.append(f"    {f.severity:<8}{f.check:<17}{f.message}")
+        lines.append(f"    {f.severity:<8}{f.check:<17}{p(f.message)}")
     for n in r.notes:
-        lines.append(f"    note    {n}")
+        lines.append(f"    note    {p(n)}")
     return "\n".join(lines)
 
 

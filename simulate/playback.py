@@ -10,6 +10,7 @@ no contacts, so that the floor and self-contact add no forces to them) and one
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -206,56 +207,58 @@ def play(g: Gesture, humanoid: Humanoid, *, window_s: float = 0.18, order: int =
     c_body2: list[np.ndarray] = []
     c_depth: list[np.ndarray] = []
     body_of_geom = m.geom_bodyid
-    flags = m.opt.disableflags
     armature, damping = m.dof_armature, m.dof_damping
-    try:
-        for s in range(0, n, CHUNK_FRAMES):
-            e = min(n, s + CHUNK_FRAMES)
-            qpos = np.tile(rest, (e - s, 1))
-            qpos[:, q_idx] = rot[s:e]
-            qvel = np.zeros((e - s, m.nv))
-            qacc = np.zeros((e - s, m.nv))
-            qvel[:, v_idx] = vel[s:e]
-            qacc[:, v_idx] = acc[s:e]
-            torque = np.zeros((e - s, m.nv))
-            frames: list[int] = []
-            geoms: list[np.ndarray] = []
-            depths: list[np.ndarray] = []
-            for i in range(e - s):
-                d.qpos[:] = qpos[i]
-                mujoco.mj_kinematics(m, d)
-                if dynamics:
-                    # What mj_inverse gives with no constraints (tests hold them equal),
-                    # without its mass matrix and factorisation: recursive Newton-Euler
-                    # for M qacc + bias, plus the armature's inertia and the joints' damping.
-                    d.qvel[:] = qvel[i]
-                    d.qacc[:] = qacc[i]
-                    mujoco.mj_comPos(m, d)
-                    mujoco.mj_comVel(m, d)
-                    mujoco.mj_rne(m, d, 1, torque[i])
-                if contacts:
-                    m.opt.disableflags = flags & ~_CONTACT
-                    mujoco.mj_collision(m, d)
-                    if d.ncon:
-                        dist = d.contact.dist
-                        deep = np.flatnonzero(dist < -min_depth)
-                        if deep.size:
-                            frames.extend([s + i] * deep.size)
-                            geoms.append(d.contact.geom[deep])
-                            depths.append(-dist[deep])
+    if contacts:
+        moving_model, fixed = _collision_models(humanoid, joints, min_depth)
+    for s in range(0, n, CHUNK_FRAMES):
+        e = min(n, s + CHUNK_FRAMES)
+        qpos = np.tile(rest, (e - s, 1))
+        qpos[:, q_idx] = rot[s:e]
+        qvel = np.zeros((e - s, m.nv))
+        qacc = np.zeros((e - s, m.nv))
+        qvel[:, v_idx] = vel[s:e]
+        qacc[:, v_idx] = acc[s:e]
+        torque = np.zeros((e - s, m.nv))
+        frames: list[int] = []
+        geoms: list[np.ndarray] = []
+        depths: list[np.ndarray] = []
+        for i in range(e - s):
+            d.qpos[:] = qpos[i]
+            mujoco.mj_kinematics(m, d)
             if dynamics:
-                torque = torque + armature * qacc + damping * qvel
-            for jid, a in enumerate(dof_of_joint):
-                magnitude[s:e, jid] = np.linalg.norm(torque[:, a:a + 3], axis=1)
-            vectors[s:e] = torque[:, v_idx].reshape(e - s, nl, 3)
-            if frames:
-                geom = np.concatenate(geoms)
-                c_frame.append(np.array(frames, dtype=np.int64))
-                c_body1.append(body_of_geom[geom[:, 0]].astype(np.int32))
-                c_body2.append(body_of_geom[geom[:, 1]].astype(np.int32))
-                c_depth.append(np.concatenate(depths))
-    finally:
-        m.opt.disableflags = flags
+                # What mj_inverse gives with no constraints (tests hold them equal),
+                # without its mass matrix and factorisation: recursive Newton-Euler
+                # for M qacc + bias, plus the armature's inertia and the joints' damping.
+                d.qvel[:] = qvel[i]
+                d.qacc[:] = qacc[i]
+                mujoco.mj_comPos(m, d)
+                mujoco.mj_comVel(m, d)
+                mujoco.mj_rne(m, d, 1, torque[i])
+            if contacts:
+                mujoco.mj_collision(moving_model, d)
+                if d.ncon:
+                    dist = d.contact.dist
+                    deep = np.flatnonzero(dist < -min_depth)
+                    if deep.size:
+                        frames.extend([s + i] * deep.size)
+                        geoms.append(d.contact.geom[deep])
+                        depths.append(-dist[deep])
+        if dynamics:
+            torque = torque + armature * qacc + damping * qvel
+        for jid, a in enumerate(dof_of_joint):
+            magnitude[s:e, jid] = np.linalg.norm(torque[:, a:a + 3], axis=1)
+        vectors[s:e] = torque[:, v_idx].reshape(e - s, nl, 3)
+        if frames:
+            geom = np.concatenate(geoms)
+            c_frame.append(np.array(frames, dtype=np.int64))
+            c_body1.append(body_of_geom[geom[:, 0]].astype(np.int32))
+            c_body2.append(body_of_geom[geom[:, 1]].astype(np.int32))
+            c_depth.append(np.concatenate(depths))
+        if contacts and len(fixed):  # the same in every frame
+            c_frame.append(np.repeat(np.arange(s, e, dtype=np.int64), len(fixed)))
+            c_body1.append(np.tile(fixed.body1, e - s))
+            c_body2.append(np.tile(fixed.body2, e - s))
+            c_depth.append(np.tile(fixed.depth, e - s))
 
     def joined(parts: list[np.ndarray], dtype) -> np.ndarray:
         return np.concatenate(parts) if parts else np.zeros(0, dtype=dtype)
@@ -263,3 +266,47 @@ def play(g: Gesture, humanoid: Humanoid, *, window_s: float = 0.18, order: int =
     return Playback(JointTorques(magnitude, joints, vectors),
                     Contacts(joined(c_frame, np.int64), joined(c_body1, np.int32),
                              joined(c_body2, np.int32), joined(c_depth, np.float64)))
+
+
+def _collision_models(humanoid: Humanoid, joints: tuple[str, ...], min_depth: float
+                      ) -> tuple[mujoco.MjModel, Contacts]:
+    """Collision detection for a take moving ``joints``: what changes, and what never does.
+
+    Segments the take does not move (no listed joint on their way up to the
+    fixed root) are where they are in the default pose in every frame, and so
+    are their contacts with each other and the floor: those are found once
+    (``fixed``, frame 0 for all). The returned model (a copy, with contacts
+    on) detects only pairs with a moving segment, which per frame is most of
+    the work saved for an arm take; together they give exactly what detecting
+    every pair in every frame gives.
+
+    Returns:
+        (model for the per-frame pairs, the fixed contacts deeper than ``min_depth``).
+    """
+    m = humanoid.model
+    full = copy.copy(m)
+    full.opt.disableflags = m.opt.disableflags & ~_CONTACT
+    moved = {m.jnt_bodyid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in joints}
+    moving = np.zeros(m.nbody, dtype=bool)
+    for b in range(1, m.nbody):  # parents come before their children
+        moving[b] = b in moved or moving[m.body_parentid[b]]
+    static = ~moving[m.geom_bodyid]
+    empty = Contacts(np.zeros(0, np.int64), np.zeros(0, np.int32), np.zeros(0, np.int32),
+                     np.zeros(0))
+    if np.any(m.geom_contype != 1) or np.any(m.geom_conaffinity != 1):
+        return full, empty  # other contact bits than the humanoid's own: every pair, every frame
+    d = mujoco.MjData(full)
+    mujoco.mj_kinematics(full, d)  # the default pose: where the unmoved segments always are
+    mujoco.mj_collision(full, d)
+    geom = d.contact.geom[:d.ncon]
+    dist = d.contact.dist[:d.ncon]
+    keep = static[geom[:, 0]] & static[geom[:, 1]] & (dist < -min_depth)
+    bodies = m.geom_bodyid[geom[keep]].astype(np.int32)
+    fixed = Contacts(np.zeros(int(keep.sum()), np.int64), bodies[:, 0].copy(),
+                     bodies[:, 1].copy(), -dist[keep]) if keep.any() else empty
+    # Static geoms: type 2, affinity 1; moving: type 1, affinity 1|2. MuJoCo pairs two geoms
+    # when type & affinity overlap either way: every pair with a moving geom, no static pair.
+    moving_only = copy.copy(full)
+    moving_only.geom_contype[static] = 2
+    moving_only.geom_conaffinity[~static] = 3
+    return moving_only, fixed

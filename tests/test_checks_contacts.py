@@ -83,3 +83,38 @@ def test_foot_below_the_floor_is_found_and_a_small_dip_is_not(humanoid):
     assert deepest(humanoid, shallow, "floor") < 3.0
     pb = play(shallow, humanoid, dynamics=False)
     assert check_ground(pb.contacts, N, humanoid, P["ground"]) == []
+
+
+def test_playback_contacts_are_every_pairs_contacts_in_every_frame(humanoid):
+    """Pairs of unmoved segments are detected once, the rest per frame: the same contacts
+    as MuJoCo's collision detection on the whole body in every frame."""
+    from gesturelab.model.gst import read_gst
+
+    from conftest import GESTURES
+
+    m = humanoid.model
+    d = mujoco.MjData(m)
+    flags = m.opt.disableflags
+    for g in (arm_across(25.0), read_gst(GESTURES / "cross" / "cross_slow_over.gst").gesture):
+        # -1e-9: touching counts too (the unmoved segments' contacts, in every frame).
+        for min_depth in (-1e-9, 0.0, 0.001):
+            pb = play(g, humanoid, min_depth=min_depth, dynamics=False)
+            ours = sorted(zip(pb.contacts.frame.tolist(), pb.contacts.body1.tolist(),
+                              pb.contacts.body2.tolist(), pb.contacts.depth.tolist()))
+            qpos = humanoid.qpos(g.joints, g.rotations)
+            want = []
+            m.opt.disableflags = flags & ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+            try:
+                for i in range(g.n_frames):
+                    d.qpos[:] = qpos[i]
+                    mujoco.mj_kinematics(m, d)
+                    mujoco.mj_collision(m, d)
+                    for c in d.contact[:d.ncon]:
+                        if c.dist < -min_depth:
+                            want.append((i, int(m.geom_bodyid[c.geom[0]]),
+                                         int(m.geom_bodyid[c.geom[1]]), float(-c.dist)))
+            finally:
+                m.opt.disableflags = flags
+            assert ours == sorted(want)
+            if min_depth < 0:
+                assert len(ours) > g.n_frames

@@ -199,7 +199,8 @@ def play(g: Gesture, humanoid: Humanoid, *, window_s: float = 0.18, order: int =
         vel = acc = np.zeros((n, 3 * nl))
     magnitude = np.zeros((n, m.njnt))
     vectors = np.zeros((n, nl, 3))
-    dof_of_joint = [int(a) for a in m.jnt_dofadr]
+    if m.nv != 3 * m.njnt or np.any(m.jnt_dofadr != 3 * np.arange(m.njnt)):
+        raise ValueError("play needs a humanoid of ball joints only")  # what build_humanoid makes
     rest = np.zeros(m.nq)
     rest[0::4] = 1.0  # only ball joints: every joint's w.
     c_frame: list[np.ndarray] = []
@@ -245,8 +246,8 @@ def play(g: Gesture, humanoid: Humanoid, *, window_s: float = 0.18, order: int =
                         depths.append(-dist[deep])
         if dynamics:
             torque = torque + armature * qacc + damping * qvel
-        for jid, a in enumerate(dof_of_joint):
-            magnitude[s:e, jid] = np.linalg.norm(torque[:, a:a + 3], axis=1)
+        # Ball joints only: joint j's 3 dofs are columns 3j..3j+2 (asserted above).
+        magnitude[s:e] = np.linalg.norm(torque.reshape(e - s, m.njnt, 3), axis=2)
         vectors[s:e] = torque[:, v_idx].reshape(e - s, nl, 3)
         if frames:
             geom = np.concatenate(geoms)

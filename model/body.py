@@ -43,6 +43,25 @@ MASS_RANGE = (25.0, 250.0)
 RATIO_RANGE = (0.5, 2.0)
 
 
+def check_stature_and_mass(stature: float | None, mass: float | None, *,
+                           where: str = "") -> None:
+    """Refuse a stature [m] or mass [kg] outside :data:`STATURE_RANGE` / :data:`MASS_RANGE`.
+
+    What a command line gives must be what a body profile may hold: a file
+    written for it (MJCF, BVH) is then one gesturelab reads back.
+
+    Args:
+        where: what to name in the message (e.g. ``"--stature"``: ``{where}stature``).
+
+    Raises:
+        ProfileError: a value out of its range (None is not checked).
+    """
+    for name, v, (lo, hi), unit in (("stature", stature, STATURE_RANGE, "m"),
+                                    ("mass", mass, MASS_RANGE, "kg")):
+        if v is not None and not lo <= v <= hi:
+            raise ProfileError(f"{where}{name}: expected {lo:g}-{hi:g} {unit}, found {v:g}")
+
+
 @dataclass(frozen=True)
 class BodyProfile:
     """A body: stature [m], mass [kg], sex, and measured segment lengths [m].

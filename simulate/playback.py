@@ -26,7 +26,7 @@ from .smoothing import savgol
 
 _CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 #: Frames played per chunk: full-size (chunk, nv) arrays exist for one chunk at a time.
-CHUNK_FRAMES = 4096
+CHUNK_FRAMES = 1024
 
 
 @dataclass(frozen=True)

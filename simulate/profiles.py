@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from gesturelab.model.body import read_body_profile
+from gesturelab.model.body import check_stature_and_mass, read_body_profile
 from gesturelab.model.humanoid import DEFAULT_MASS, Humanoid, build_humanoid
 from gesturelab.model.skeleton import default_skeleton
 
@@ -13,7 +13,11 @@ def humanoid_from_options(*, stature: float | None = None, mass: float | None = 
     """The humanoid for a body profile and/or stature [m], mass [kg], sex and LOA.
 
     Options given explicitly override the body profile's values.
+
+    Raises:
+        ProfileError: a stature or mass no body profile may have (``--stature``, ``--mass``).
     """
+    check_stature_and_mass(stature, mass, where="--")
     if profile is not None:
         body = read_body_profile(profile)
         sk = body.skeleton(loa)

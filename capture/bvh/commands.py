@@ -130,6 +130,9 @@ def _convert(args: argparse.Namespace) -> int:
 
         from .writer import gesture_to_bvh
 
+        from gesturelab.model.body import check_stature_and_mass
+
+        check_stature_and_mass(args.stature, None, where="--")  # before reading anything
         gf = read_gst(src, order="xyzw" if args.xyzw else "wxyz")
         sk = default_skeleton(2)
         if args.stature is not None:

@@ -111,6 +111,7 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     """
     if order not in ("wxyz", "xyzw"):
         raise ValueError(f"order must be 'wxyz' or 'xyzw', got {order!r}")
+    raw: bytes | None = None
     if isinstance(data, bytes | bytearray | memoryview):
         raw = bytes(data)
         try:
@@ -121,8 +122,10 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
                                  ) from None
     else:
         text = data
+    skipped = 0  # bytes of raw before text[0]
     if text.startswith("\ufeff"):
         text = text[1:]
+        skipped = 3 if raw is not None else 0
     if "\x00" in text:
         line = text[: text.index("\x00")].count("\n") + 1
         raise GstFormatError(path, line, "expected text, found a NUL byte")
@@ -225,7 +228,9 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     if head is None:
         raise GstFormatError(path, end_line, "expected key frames starting with '*', found end "
                                              "of file")
-    fast = _regular_body(text[head[2]:], head[0], skeleton)
+    if raw is None:
+        raw, skipped = text.encode("utf-8"), 0
+    fast = _regular_body(raw, skipped + len(text[:head[2]].encode("utf-8")), head[0], skeleton)
     if fast is not None:
         joint_set, written, rot, line_grid, frame_lines = fast
         content: list[tuple[int, str]] = []  # nothing left for the general loop
@@ -332,26 +337,28 @@ def _convert(tokens: list[str], slots: list, token_lines: list[int], nf: int,
     return rot, line_grid
 
 
-def _regular_body(body: str, first_line: int, skeleton):
+def _regular_body(raw: bytes, start: int, first_line: int, skeleton):
     """Fast path for the common file: every frame lists the joints of frame 1 in its order.
 
-    ``body`` is the text from the first frame's ``*`` to the end, ``first_line``
-    that line's number. Works on the bytes with numpy (about 10 bytes of
-    memory per byte of the body, linear in frames). Returns None whenever the
-    body is anything else (comments, blank lines, other whitespace, another
-    order...): the general loop then reads it and reports any error precisely.
+    ``raw[start:]`` is the file from the first frame's ``*`` to the end,
+    ``first_line`` that line's number. Works on the bytes with numpy, in place
+    where it can: about four bytes of memory per byte of the file, linear in
+    frames. Returns None whenever the body is anything else (comments, blank
+    lines, other whitespace, another joint order...): the general loop then
+    reads it and reports any error precisely.
     """
-    if "\r" in body:
-        body = body.replace("\r\n", "\n")  # one line end: the line numbers stay
-    if "#" in body or "\r" in body:
+    if raw.find(b"\r", start) >= 0:
+        raw, start = raw[start:].replace(b"\r\n", b"\n"), 0  # one line end: lines stay
+        if b"\r" in raw:
+            return None
+    if raw.find(b"#", start) >= 0:
         return None
-    raw = body.encode("utf-8")
-    if raw.endswith(b"\n"):
-        raw = raw[:-1]
-    b = np.frombuffer(raw, dtype=np.uint8)
+    end = len(raw) - 1 if raw.endswith(b"\n") else len(raw)
+    b = np.frombuffer(raw, dtype=np.uint8, count=end - start, offset=start)
     ends = np.flatnonzero(b == 10)
     starts = np.concatenate([[0], ends + 1])
     lengths = np.concatenate([ends, [b.size]]) - starts
+    del ends
     n_lines = starts.size
     if n_lines < 2 or lengths[0] != 1 or b[0] != ord("*"):
         return None
@@ -364,7 +371,7 @@ def _regular_body(body: str, first_line: int, skeleton):
     if np.any(stars != np.arange(nf) * (nj + 1)):
         return None
     grid = starts.reshape(nf, nj + 1)[:, 1:]  # start of each joint line
-    first = raw.split(b"\n", nj + 1)[1:nj + 1]
+    first = b[:starts[nj] + lengths[nj]].tobytes().split(b"\n")[1:nj + 1]
     names_b = [ln.split(None, 1)[0] if ln.split(None, 1) else b"" for ln in first]
     try:
         names = [n.decode("ascii") for n in names_b]
@@ -375,9 +382,10 @@ def _regular_body(body: str, first_line: int, skeleton):
         return None
     buf = b.copy()
     buf[starts[stars]] = 32  # the '*' lines become blank
+    line_lengths = lengths.reshape(nf, nj + 1)
     for j, name in enumerate(names_b):
         at = grid[:, j]
-        if np.any(lengths.reshape(nf, nj + 1)[:, j + 1] <= len(name)):
+        if np.any(line_lengths[:, j + 1] <= len(name)):
             return None
         for k, ch in enumerate(name + b" "):
             col = buf[at + k]
@@ -390,13 +398,18 @@ def _regular_body(body: str, first_line: int, skeleton):
     if np.any(_NOT_NUMBER_BYTE[buf]):
         return None  # nan, inf, other whitespace, letters: the general path says which
     space = _SPACE_BYTE[buf]
-    token_start = np.flatnonzero(~space[1:] & space[:-1]) + 1
-    del space
-    if not _SPACE_BYTE[buf[0]]:
+    if not space[0]:
         return None  # the first line is the first frame's '*', blanked
-    line_of = np.searchsorted(starts, token_start, side="right") - 1
-    per_line = np.bincount(line_of, minlength=n_lines).reshape(nf, nj + 1)
-    del token_start, line_of
+    token_start = np.empty(buf.size, dtype=bool)  # a byte that starts a number
+    token_start[0] = False
+    np.greater(space[:-1], space[1:], out=token_start[1:])
+    del space
+    at = np.flatnonzero(token_start)
+    del token_start
+    line_of = np.searchsorted(starts, at, side="right")  # 1-based line within the body
+    del at
+    per_line = np.bincount(line_of, minlength=n_lines + 1)[1:].reshape(nf, nj + 1)
+    del line_of
     if per_line[:, 0].any() or np.any(per_line[:, 1:] != 4):
         return None
     with warnings.catch_warnings():

@@ -257,10 +257,15 @@ class Gesture:
         (at least 1), with frame times ``k / rate`` clamped to the last frame.
 
         Args:
-            framerate: new frames per second [Hz], > 0.
+            framerate: new frames per second [Hz], within the bounds of a take.
+
+        Raises:
+            InvalidGestureError: a frame rate no take may have (refused before
+                anything is allocated).
         """
-        if not framerate > 0:
-            raise InvalidGestureError(f"framerate must be > 0, got {framerate!r}")
+        if not MIN_FRAMERATE_HZ <= framerate <= MAX_FRAMERATE_HZ:  # before any memory
+            raise InvalidGestureError(f"framerate must be {MIN_FRAMERATE_HZ:g}-"
+                                      f"{MAX_FRAMERATE_HZ:g} Hz, got {framerate!r}")
         n = max(1, int(round(self.duration_ms / 1000.0 * framerate)))
         t_new = np.arange(n) / framerate
         return self.replace(rotations=sample_rotations(self.rotations, self.times, t_new),

@@ -187,8 +187,16 @@ def _write(tmp_path: Path, name: str, data: bytes) -> Path:
 def test_hostile_takes_and_clips(seeds, tmp_path, kind, suffix):
     files, _, _ = seeds
 
+    seed = files[kind]
+    known = ([seed.replace(b"framerate\n50", b"framerate\n1e308"),
+              seed.replace(b"duration\n", b"duration\n1e308\n#", 1)] if kind == "take" else
+             [re.sub(rb"Frame Time: \S+", b"Frame Time: 1e300", seed),
+              re.sub(rb"Frame Time: \S+", b"Frame Time: 1000", seed)])
+
     @EXAMPLES
-    @given(data=mutated(files[kind]))
+    @hypothesis.example(data=known[0])
+    @hypothesis.example(data=known[1])
+    @given(data=mutated(seed))
     def check(data):
         f = _write(tmp_path, "in" + suffix, data)
         j, x = tmp_path / "r.json", tmp_path / "r.xml"

@@ -56,7 +56,7 @@ def wave_take(n: int):
     t = np.arange(n) / 50.0
     shoulder = quat.from_axis_angle(np.broadcast_to([0.0, 0.0, 1.0], (n, 3)),
                                     np.radians(-60 + 10 * np.sin(0.5 * t)))
-    elbow = quat.from_axis_angle(np.broadcast_to([1.0, 0.0, 0.0], (n, 3)),
+    elbow = quat.from_axis_angle(np.broadcast_to([-1.0, 0.0, 0.0], (n, 3)),
                                  np.radians(60 + 30 * np.sin(2.0 * t)))
     return make_gesture("wave", {}, 50.0, ("r_shoulder", "r_elbow"),
                         np.stack([shoulder, elbow], axis=1))

@@ -209,7 +209,10 @@ def validate_take(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz
     report, g = read_take_report(path, order=order)
     if g is None:
         return report, None
-    humanoid, notes = checking_humanoid(path, profile, avatar)
+    try:
+        humanoid, notes = checking_humanoid(path, profile, avatar)
+    except GestureLabError as e:  # a clip whose performer cannot be measured: its error only
+        return replace(report, error=str(e), error_line=getattr(e, "line", None)), None
     findings = check_gesture(g, humanoid, profile, checks)
     if performer is not None or avatar is not None:
         findings = sorted(findings + check_limb_length(g, humanoid_for(profile, performer),

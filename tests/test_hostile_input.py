@@ -337,3 +337,26 @@ def test_bodies_no_profile_may_have_are_refused_up_front(tmp_path, capsys, argv)
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "expected" in err and "internal error" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_clip_whose_performer_cannot_be_measured_is_that_takes_error(tmp_path, capsys,
+                                                                      monkeypatch):
+    """Before: 'the measured performer is not a plausible body' ended the whole run (exit 2,
+    no report of the other takes); real Bandai clips do this."""
+    from gesturelab.capture.bvh.writer import gesture_to_bvh
+    from gesturelab.model.exceptions import ProfileError
+    from gesturelab.model.skeleton import default_skeleton
+    from gesturelab.simulate import validation
+
+    clip = tmp_path / "tiny.bvh"
+    gesture_to_bvh(read_gst(WAVE).gesture, clip, default_skeleton(2))
+
+    def unmeasurable(path):
+        raise ProfileError(f"{path}: the measured performer is not a plausible body")
+
+    monkeypatch.setattr(validation, "performer_humanoid", unmeasurable)
+    junit = tmp_path / "v.xml"
+    assert validate_main([str(clip), str(WAVE), "--junit", str(junit)]) == 2
+    cases = ET.parse(junit).getroot()
+    assert [c.find("error") is not None for c in cases] == [True, False]
+    assert "not a plausible body" in capsys.readouterr().err

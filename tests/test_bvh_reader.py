@@ -99,7 +99,7 @@ def test_reads_a_file_from_disk(tmp_path):
     (("CHANNELS 3 Xrotation Yrotation", "CHANNELS 3 Yrotation Yrotation"), 9, "twice"),
     (("Frames: 2", "Frames: 3"), 17, "expected 3 frames as declared, found 2"),
     (("Frames: 2", "Frames: two"), 17, "expected 'Frames: N'"),
-    (("Frame Time: 0.0333333", "Frame Time: 0"), 18, "Frame Time > 0"),
+    (("Frame Time: 0.0333333", "Frame Time: 0"), 18, "Frame Time of 0.0001-1 s"),
     (("1 2 3 90 0 0 0 0 45", "1 2 3 90 0 0 0 45"), 20, "expected 9 numbers"),
     (("1 2 3 90 0 0 0 0 45", "1 2 3 90 0 0 0 nan 45"), 20, "finite number for channel 8"),
 ])

@@ -7,6 +7,12 @@ everything the model depends on: the build arguments, the skeleton, the
 sources of the modules that build it, and MuJoCo's version, so an entry is
 never stale. A cache that cannot be read or written is silently not used:
 it only ever saves time.
+
+The cache is bounded: at most :data:`MAX_ENTRIES` models and
+:data:`MAX_BYTES` on disk; after each save the least recently used entries
+(by modification time, which a load refreshes) go first.
+``gesturelab cache clear`` empties it (:func:`clear`), ``gesturelab cache``
+says where it is and how big (:func:`usage`).
 """
 
 from __future__ import annotations
@@ -14,12 +20,18 @@ from __future__ import annotations
 import hashlib
 import os
 import tempfile
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
 import mujoco
 
 _SOURCES = ("humanoid.py", "skeleton.py", "anthropometry.py", "model_cache.py")
+#: At most this many compiled models are kept (a body makes two: the humanoid and
+#: its tracking model, 0.25-0.6 MB each).
+MAX_ENTRIES = 128
+#: At most this many bytes are kept on disk [bytes] (64 MiB).
+MAX_BYTES = 64 * 2**20
 
 
 def directory() -> Path | None:
@@ -64,9 +76,14 @@ def load(k: str) -> mujoco.MjModel | None:
     if not path.is_file():
         return None
     try:
-        return mujoco.MjModel.from_binary_path(str(path))
+        model = mujoco.MjModel.from_binary_path(str(path))
     except Exception:  # noqa: BLE001 - a damaged entry is a miss, never an error
         return None
+    try:
+        os.utime(path)  # recently used: the last to be pruned
+    except OSError:
+        pass
+    return model
 
 
 def save(k: str, model: mujoco.MjModel) -> None:
@@ -84,5 +101,89 @@ def save(k: str, model: mujoco.MjModel) -> None:
         finally:
             if os.path.exists(tmp):
                 os.unlink(tmp)
+        prune(d)
     except Exception:  # noqa: BLE001 - an unwritable cache only costs time
         pass
+
+
+@dataclass(frozen=True)
+class CacheUsage:
+    """What the cache holds.
+
+    Attributes:
+        directory: where it is (None: the cache is off).
+        entries: number of compiled models.
+        bytes: their size on disk [bytes].
+    """
+
+    directory: Path | None
+    entries: int
+    bytes: int
+
+
+def _entries(d: Path) -> list[tuple[float, int, Path]]:
+    """(mtime, size, path) of every entry in ``d``, oldest first."""
+    out = []
+    try:
+        paths = list(d.glob("*.mjb"))
+    except OSError:
+        return []
+    for p in paths:
+        try:
+            st = p.stat()
+        except OSError:
+            continue
+        out.append((st.st_mtime, st.st_size, p))
+    return sorted(out)
+
+
+def prune(d: Path, *, max_entries: int = MAX_ENTRIES, max_bytes: int = MAX_BYTES) -> int:
+    """Remove the least recently used entries of ``d`` beyond the bounds; returns how many.
+
+    Args:
+        d: the cache folder.
+        max_entries: entries to keep at most.
+        max_bytes: bytes to keep at most [bytes].
+    """
+    entries = _entries(d)
+    total = sum(size for _, size, _ in entries)
+    removed = 0
+    for _, size, path in entries:
+        if len(entries) - removed <= max_entries and total <= max_bytes:
+            break
+        try:
+            path.unlink()
+        except OSError:
+            continue
+        removed += 1
+        total -= size
+    return removed
+
+
+def usage() -> CacheUsage:
+    """Where the cache is, how many models it holds and their size."""
+    d = directory()
+    if d is None:
+        return CacheUsage(None, 0, 0)
+    entries = _entries(d)
+    return CacheUsage(d, len(entries), sum(size for _, size, _ in entries))
+
+
+def clear() -> CacheUsage:
+    """Remove every compiled model (and left-over temporary files) from the cache.
+
+    Returns:
+        What was removed (``directory`` None when the cache is off).
+
+    Raises:
+        OSError: an entry that cannot be removed.
+    """
+    d = directory()
+    if d is None:
+        return CacheUsage(None, 0, 0)
+    entries = _entries(d)
+    for _, _, path in entries:
+        path.unlink(missing_ok=True)
+    for tmp in d.glob(".*.tmp") if d.is_dir() else ():
+        tmp.unlink(missing_ok=True)
+    return CacheUsage(d, len(entries), sum(size for _, size, _ in entries))

@@ -106,6 +106,23 @@ def format_take(r: TakeReport) -> str:
     return "\n".join(lines)
 
 
+def format_severity_notes(reports: Sequence[TakeReport]) -> list[str]:
+    """Lines saying which settings files turned a check's errors into warnings, and for how many.
+
+    Empty when every check keeps the default's severity. The reports know the
+    settings files applied to them (``profile_sources``).
+    """
+    from .severity_overrides import downgraded_severities
+
+    counts: dict[str, int] = {}
+    for r in reports:
+        for d in downgraded_severities(r.profile_sources):
+            counts[d.describe()] = counts.get(d.describe(), 0) + 1
+    n = len(reports)
+    return [f"note: {what}: these findings only warn, they fail no take ({k} of {n} "
+            f"take{'s' if n != 1 else ''})" for what, k in counts.items()]
+
+
 def format_summary(reports: Sequence[TakeReport]) -> str:
     """One line: how many takes passed, failed and could not be read."""
     n = len(reports)

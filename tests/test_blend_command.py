@@ -5,7 +5,7 @@ import argparse
 import pytest
 
 from gesturelab.model.gst import read_gst
-from gesturelab.simulate.commands_blend import add_blend_arguments, run_blend
+from gesturelab.simulate.cli.blend import add_blend_arguments, run_blend
 
 from conftest import GESTURES
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gesturelab.capture.bvh import bvh_to_gesture, format_bvh, gesture_to_bvh, parse_bvh
-from gesturelab.capture.bvh.commands import add_convert_parser, run_convert
+from gesturelab.simulate.cli.convert import add_convert_arguments, run_convert
 from gesturelab.capture.bvh.kinematics import global_pose
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import make_gesture
@@ -89,8 +89,7 @@ def test_root_heading_is_normalised_on_import(tmp_path, rng):
 
 def _cli(*argv: str) -> int:
     p = argparse.ArgumentParser(prog="gesturelab")
-    sub = p.add_subparsers(dest="command")
-    add_convert_parser(sub)
+    add_convert_arguments(p.add_subparsers(dest="command").add_parser("convert"))
     return run_convert(p.parse_args(list(argv)))
 
 

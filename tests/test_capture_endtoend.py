@@ -17,15 +17,14 @@ from gesturelab.capture import (
     Performance,
     ProcessSettings,
     Slip,
-    add_capture_parser,
     decode_record,
     formats_for,
     parse_sensor_list,
     process_raw,
     read_raw_log,
     record_raw,
-    run_capture,
 )
+from gesturelab.simulate.cli.capture import add_capture_arguments, run_capture
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import make_gesture
 from gesturelab.model.gst import read_gst, write_gst
@@ -164,7 +163,7 @@ def test_watchdog_stop_ends_cleanly(tmp_path):
 
 def _cli(argv):
     parser = argparse.ArgumentParser(prog="gesturelab")
-    add_capture_parser(parser.add_subparsers(dest="command"))
+    add_capture_arguments(parser.add_subparsers(dest="command").add_parser("capture"))
     return run_capture(parser.parse_args(argv))
 
 
@@ -242,7 +241,7 @@ def test_rts_reset_where_possible_and_fallback_on_a_pty():
 def test_emulate_cli_writes_port_and_sensors(tmp_path, capsys, monkeypatch):
     path = tmp_path / "t.gst"
     write_gst(_take(0.4), path)
-    import gesturelab.capture.commands as cmd
+    import gesturelab.simulate.cli.capture as cmd
 
     def stop_soon(_s):
         raise KeyboardInterrupt

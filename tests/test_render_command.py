@@ -7,7 +7,7 @@ import argparse
 import pytest
 
 from gesturelab.model.gst import write_gst
-from gesturelab.simulate.commands_render import add_render_arguments, render_validated, run_render
+from gesturelab.simulate.cli.render import add_render_arguments, render_validated, run_render
 from gesturelab.simulate.render import gl
 from gesturelab.simulate.render.exceptions import GLUnavailableError
 

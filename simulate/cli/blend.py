@@ -11,84 +11,65 @@ from __future__ import annotations
 import argparse
 import sys
 
-from gesturelab.model.exceptions import GestureLabError
 
-from .library import discover
-from .report import EXIT_BAD_INPUT, EXIT_OK
-
-
-def _assignment(text: str) -> tuple[str, float]:
-    name, sep, value = text.partition("=")
-    name = name.strip()
-    if not sep or not name:
-        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, found {text!r}")
-    try:
-        v = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number after {name}=, found "
-                                         f"{value!r}") from None
-    return name, v
+from ..library import discover
+from ..report import EXIT_BAD_INPUT, EXIT_OK
+from .arguments import add_xyzw, assignment, quaternion_order, unique_assignments
+from .errors import guarded
+from .outputs import existing_files, refuse_overwrite, refuse_render_over_inputs
 
 
 def add_blend_arguments(parser: argparse.ArgumentParser) -> None:
     """The arguments of ``gesturelab blend``."""
     parser.add_argument("paths", nargs="+", metavar="TAKE_OR_DIR",
-                        help="the takes of one gesture: .gst files or directories")
-    parser.add_argument("--set", dest="assignments", action="append", type=_assignment,
+                        help="the takes of one gesture: .gst takes, .bvh clips or directories")
+    parser.add_argument("--set", dest="assignments", action="append", type=assignment,
                         default=[], metavar="NAME=VALUE",
                         help="a parameter of the blend (repeat for each parameter)")
     parser.add_argument("--out", required=True, metavar="FILE.gst",
                         help="where to write the blended take ('-' for stdout)")
-    parser.add_argument("--xyzw", action="store_true",
-                        help="the files store quaternions as x, y, z, w (default w, x, y, z)")
+    add_xyzw(parser)
     parser.add_argument("--profile", metavar="FILE",
                         help="settings (TOML) over the default and the library's gesturelab.toml")
     parser.add_argument("--render", nargs="?", const="renders", default=None, metavar="DIR",
                         help="also check the blend and write its mp4 preview and contact "
                         "sheet into DIR (default renders/), through the same video pipeline")
-    from .commands_render import add_render_arguments
+    from .render import add_render_arguments
 
     add_render_arguments(parser, paths=False)
 
 
+@guarded("gesturelab blend")
 def run_blend(args: argparse.Namespace) -> int:
-    """Blend and write; 0 when written, 2 on bad input (one line on stderr)."""
-    try:
-        return _run(args)
-    except GestureLabError as e:
-        print(f"gesturelab blend: {e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OSError as e:
-        print(f"gesturelab blend: {e.filename or args.out}: {e.strerror or e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    """Blend and write; 0 when written, 2 on bad input (one line on stderr).
 
-
-def _run(args: argparse.Namespace) -> int:
+    With ``--render``: the blend is checked like a take, its findings printed,
+    and the exit code is its verdict.
+    """
     from gesturelab.model.gst import format_gst, read_gst
 
-    from .blend import blender
-    from .io import write_text_atomic
-    from .settings import profile_for
+    from ..blend import blender
+    from ..io import write_text_atomic
+    from ..settings import profile_for
 
     found = discover(args.paths)
     if found.problems:
         path, why = found.problems[0]
         print(f"gesturelab blend: {path}: {why}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    order = "xyzw" if args.xyzw else "wxyz"
+    params = unique_assignments(args.assignments)
+    profile = profile_for(found.roots[0], getattr(args, "profile", None))
+    inputs = [*found.files, *existing_files([getattr(args, "profile", None)]),
+              *existing_files(profile.sources)]
+    refuse_overwrite({"--out": args.out}, inputs)
+    refuse_render_over_inputs("--render", args.render, inputs)
+    order = quaternion_order(args)
     takes = [read_gst(f, order=order).gesture for f in found.files]
     names = sorted({g.name for g in takes})
     if len(names) > 1:
         print(f"gesturelab blend: the takes belong to {len(names)} gestures "
               f"({', '.join(names)}); blend the takes of one gesture", file=sys.stderr)
         return EXIT_BAD_INPUT
-    params: dict[str, float] = {}
-    for name, value in args.assignments:
-        if name in params:
-            print(f"gesturelab blend: --set {name} given twice", file=sys.stderr)
-            return EXIT_BAD_INPUT
-        params[name] = value
-    profile = profile_for(found.roots[0], getattr(args, "profile", None))
     b = blender(takes, list(found.files), consistency=profile["consistency"])
     g = b.blend(params)
     sources = ", ".join(found.files)
@@ -109,15 +90,16 @@ def _render_blend(args: argparse.Namespace, g, profile) -> int:
     """Check the blend like a take and render it: the verdict is the exit code."""
     from dataclasses import replace
 
-    from .commands_render import render_validated
-    from .report import EXIT_IMPLAUSIBLE, TakeReport
-    from .validation import check_gesture, humanoid_for
+    from ..report import EXIT_IMPLAUSIBLE, TakeReport, format_take
+    from ..validation import check_gesture, humanoid_for
+    from .render import render_validated
 
     findings = check_gesture(g, humanoid_for(profile), profile)
     stem = args.out if args.out != "-" else f"{g.name}_blend.gst"
     report = replace(TakeReport(path=stem), name=g.name, parameters=tuple(g.parameters.items()),
                      frames=g.n_frames, framerate=g.framerate, duration_ms=g.duration_ms,
                      joints=g.joints, findings=tuple(findings))
+    print(format_take(report))
     where = argparse.Namespace(**{**vars(args), "out": args.render})  # --out is the take
     for t in render_validated([(report, g)], where, {stem: profile}):
         print(f"wrote {t.video} and {t.sheet} ({t.verdict})")

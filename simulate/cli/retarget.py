@@ -7,34 +7,40 @@ import sys
 
 from gesturelab.model.gst import write_gst
 
-from .checks.limb_length import compare, snapshot
-from .checks.ranges import span
-from .findings import Finding
-from .report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK
-from .retarget import retarget
-from .settings import profile_for
-from .validation import check_gesture, humanoid_for, read_take_report
+from ..checks.limb_length import compare, snapshot
+from ..checks.ranges import span
+from ..findings import Finding
+from ..report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK
+from ..retarget import retarget
+from ..settings import profile_for
+from ..validation import check_gesture, humanoid_for, read_take_report
+from .arguments import add_xyzw, quaternion_order
+from .errors import guarded
+from .outputs import existing_files, refuse_overwrite
 
 
 def add_retarget_arguments(p: argparse.ArgumentParser) -> None:
     """The flags of ``retarget``."""
-    p.add_argument("take", metavar="TAKE", help="the performer's take (.gst)")
+    p.add_argument("take", metavar="TAKE", help="the performer's take (.gst or .bvh)")
     p.add_argument("--performer", required=True, metavar="BODY",
                    help="body profile of the person recorded (TOML or a bundled name)")
     p.add_argument("--avatar", required=True, metavar="BODY",
                    help="body profile of the avatar (TOML or a bundled name)")
     p.add_argument("--out", required=True, metavar="FILE", help="where to write the avatar's take")
     p.add_argument("--profile", metavar="FILE", help="settings (TOML) over the defaults")
-    p.add_argument("--xyzw", action="store_true", help="the take stores x, y, z, w")
+    add_xyzw(p, what="the take")
 
 
+@guarded()
 def run_retarget(args: argparse.Namespace) -> int:
     """Retarget, write the take, and check it on the avatar; the exit code is its verdict."""
-    report, g = read_take_report(args.take, order="xyzw" if args.xyzw else "wxyz")
+    profile = profile_for(args.take, args.profile)
+    refuse_overwrite({"--out": args.out}, [args.take, *existing_files(
+        [args.profile, args.performer, args.avatar, *profile.sources])])
+    report, g = read_take_report(args.take, order=quaternion_order(args))
     if g is None:
         print(f"gesturelab: {report.error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    profile = profile_for(args.take, args.profile)
     performer = humanoid_for(profile, args.performer)
     avatar = humanoid_for(profile, args.avatar)
     result = retarget(g, performer, avatar, profile["retarget"], profile["joint_limit"])

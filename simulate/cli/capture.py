@@ -1,10 +1,11 @@
-"""The ``capture`` command line: ``record``, ``process`` and ``emulate``.
+"""``gesturelab capture record|process|emulate``: the command line of ``gesturelab.capture``.
 
-:func:`add_capture_parser` adds the ``capture`` sub-command to an argparse
-sub-parser set; :func:`run_capture` runs it and returns the exit code:
+:func:`add_capture_arguments` adds ``record``, ``process`` and ``emulate`` to
+the ``capture`` parser; :func:`run_capture` runs one and returns the exit code:
 0 ok (warnings such as a slipped sensor are printed, not failed), 1 the take
 is implausible (written anyway, for inspection), 2 bad input, usage, or a
-device failure. Errors are one line on stderr, never a traceback.
+device failure. Errors are one line on stderr, never a traceback. The driver
+(and so pyserial) is imported only by ``record``.
 """
 
 from __future__ import annotations
@@ -15,89 +16,82 @@ import sys
 import time
 from pathlib import Path
 
+from gesturelab.capture.pipeline import CaptureResult, ProcessSettings, process_raw
+from gesturelab.capture.rawlog import read_raw_log
+from gesturelab.capture.sensors import layout_for_take, parse_sensor_list
 from gesturelab.model.exceptions import GestureLabError
 from gesturelab.model.gst import read_gst, write_gst
 
-from .driver import DriverTiming, Flock, FlockSetup, formats_for
-from .pipeline import CaptureResult, ProcessSettings, process_raw
-from .rawlog import read_raw_log
-from .recorder import record_raw, stderr_progress
-from .sensors import layout_for_take, parse_sensor_list
+from ..report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK
+from .arguments import (
+    FLOCK_BAUD_RATES,
+    MAX_CALIBRATE_SECONDS,
+    MAX_RECORD_SECONDS,
+    assignment,
+    framerate,
+    number,
+    take_name,
+    whole_number,
+)
+from .errors import guarded
+from .outputs import refuse_overwrite
 
 _PROG = "gesturelab capture"
 
 
-def _parameter(text: str) -> tuple[str, float]:
-    key, sep, value = text.partition("=")
-    if not sep or not key.strip() or any(c.isspace() for c in key.strip()):
-        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
-    try:
-        return key.strip(), float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"value of {key!r} must be a number, "
-                                         f"got {value!r}") from None
-
-
-def _positive(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not v > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return v
-
-
-def _birds(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if not 1 <= v <= 14:
-        raise argparse.ArgumentTypeError(f"must be 1-14, got {v}")
-    return v
-
-
-def _processing_flags(p: argparse.ArgumentParser, *, defaults_from_log: bool) -> None:
-    p.add_argument("--name", help="gesture name (default: the output file's stem)")
-    p.add_argument("--set", dest="parameters", action="append", type=_parameter, default=[],
-                   metavar="NAME=VALUE", help="a parameter value of the take (repeatable)")
-    p.add_argument("--calibrate-seconds", type=_positive,
-                   default=None if defaults_from_log else 1.0,
+def _processing_flags(p: argparse.ArgumentParser, *, from_log: bool) -> None:
+    p.add_argument("--name", type=take_name,
+                   help="gesture name (default: the name recorded in the raw log, else the "
+                   "output file's stem)" if from_log else
+                   "gesture name (default: the output file's stem)")
+    p.add_argument("--set", dest="parameters", action="append", type=assignment, default=[],
+                   metavar="NAME=VALUE", help="a parameter value of the take (repeatable; "
+                   + ("default: the parameters recorded in the raw log)" if from_log else
+                      "default: none)"))
+    p.add_argument("--calibrate-seconds",
+                   type=number(0.0, MAX_CALIBRATE_SECONDS, "s", low_open=True),
+                   default=None if from_log else 1.0,
                    help="seconds in the default pose at the start" +
-                   (" (default: as recorded)" if defaults_from_log else " (default 1)"))
-    p.add_argument("--framerate", type=_positive, default=50.0,
-                   help="frames per second of the take (default 50)")
+                   (" (default: as recorded)" if from_log else " (default 1)"))
+    p.add_argument("--framerate", type=framerate, default=50.0,
+                   help="frames per second of the take (default 50, at most 1000)")
     p.add_argument("--no-smooth", action="store_true", help="no smoothing")
     p.add_argument("--no-trim", action="store_true", help="keep the still lead-in and lead-out")
 
 
-def add_capture_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Add ``capture record|process|emulate`` to ``subparsers``; returns the capture parser."""
-    cap = subparsers.add_parser("capture", help="record takes from a Flock of Birds",
-                                description="Record, process and emulate Flock of Birds takes.")
-    sub = cap.add_subparsers(dest="capture_command", metavar="record|process|emulate")
+def add_capture_arguments(cap: argparse.ArgumentParser) -> None:
+    """Add ``record``, ``process`` and ``emulate`` to the ``capture`` parser ``cap``."""
+    sub = cap.add_subparsers(dest="capture_command", metavar="record|process|emulate",
+                             parser_class=type(cap))
     sub.required = True
-    rec = sub.add_parser("record", help="calibrate, record a take, write it")
+    rec = sub.add_parser("record", help="calibrate, record a take, write it",
+                         description="Calibrate (the default pose), record a take from a Flock "
+                         "of Birds, keep the raw log, and write the take.")
     rec.add_argument("--port", required=True, help="serial port or pyserial URL")
     rec.add_argument("--sensors", required=True,
                      help="segments in bird order, e.g. torso,r_upperarm,r_forearm,r_hand")
-    rec.add_argument("--seconds", type=_positive, required=True,
-                     help="take length after calibration [s]")
+    rec.add_argument("--seconds", type=number(0.0, MAX_RECORD_SECONDS, "s", low_open=True),
+                     required=True, help="take length after calibration [s]")
     rec.add_argument("--out", required=True, help="the .gst file to write")
-    rec.add_argument("--baud", type=int, default=115200, help="baud rate (default 115200)")
+    rec.add_argument("--baud", type=int, choices=FLOCK_BAUD_RATES, default=115200,
+                     metavar="BAUD", help="baud rate, as the unit's DIP switches set it: "
+                     f"{', '.join(map(str, FLOCK_BAUD_RATES))} (default 115200)")
     rec.add_argument("--raw", help="raw log (default: the output path with .raw)")
-    _processing_flags(rec, defaults_from_log=False)
-    pro = sub.add_parser("process", help="process a raw log into a take")
+    _processing_flags(rec, from_log=False)
+    pro = sub.add_parser("process", help="process a raw log into a take",
+                         description="Process a raw log written by `capture record` into a take "
+                         "again (other settings, another frame rate).")
     pro.add_argument("raw", metavar="RAW", help="a raw log written by record")
     pro.add_argument("--sensors", help="segments in bird order (default: as recorded)")
     pro.add_argument("--out", required=True, help="the .gst file to write")
-    _processing_flags(pro, defaults_from_log=True)
-    emu = sub.add_parser("emulate", help="a Flock of Birds emulator on a pseudo-terminal")
+    _processing_flags(pro, from_log=True)
+    emu = sub.add_parser("emulate", help="a Flock of Birds emulator on a pseudo-terminal",
+                         description="Perform a take as a Flock of Birds on a pseudo-terminal; "
+                         "`capture record --port` records from it.")
     emu.add_argument("--take", required=True, help="the .gst take to perform")
-    emu.add_argument("--birds", type=_birds, help="birds in the flock (default: one per "
-                     "segment the take needs, plus the torso)")
-    return cap
+    emu.add_argument("--birds", type=whole_number(1, 14, "a number of birds"),
+                     help="birds in the flock (default: one per segment the take needs, plus "
+                     "the torso)")
 
 
 def _err(msg: str) -> None:
@@ -120,12 +114,22 @@ def _report(result: CaptureResult, out: Path) -> int:
         print(f"{_PROG}: warning: {w}", file=sys.stderr)
     for p in result.problems:
         print(f"{_PROG}: implausible: {p}", file=sys.stderr)
-    return 0 if result.plausible else 1
+    return EXIT_OK if result.plausible else EXIT_IMPLAUSIBLE
+
+
+def _partial_path(out: Path) -> Path:
+    return out.with_name(out.stem + ".partial" + out.suffix)
 
 
 def _record(args: argparse.Namespace) -> int:
+    from gesturelab.capture.driver import DriverTiming, Flock, FlockSetup, formats_for
+    from gesturelab.capture.recorder import record_raw, stderr_progress
+
     out = Path(args.out)
     raw = Path(args.raw) if args.raw else out.with_suffix(".raw")
+    refuse_overwrite({"--out": out, "--raw" if args.raw else "--raw (default: --out with .raw)":
+                      raw, "the partial take (kept if the recording breaks off)":
+                      _partial_path(out)}, [])
     layout = parse_sensor_list(args.sensors)
     settings = _settings(args, out, args.calibrate_seconds)
     setup = FlockSetup(formats_for(len(layout)))
@@ -144,7 +148,7 @@ def _record(args: argparse.Namespace) -> int:
         result = process_raw(raw, layout, settings)
         write_gst(result.gesture, out)
         return _report(result, out)
-    partial = out.with_name(out.stem + ".partial" + out.suffix)
+    partial = _partial_path(out)
     msg = f"{outcome.error} after {outcome.seconds:.1f} s; raw log kept in {raw}"
     try:
         result = process_raw(raw, layout, dataclasses.replace(settings, seconds=None))
@@ -153,11 +157,12 @@ def _record(args: argparse.Namespace) -> int:
     except GestureLabError as e:
         msg += f"; no partial take ({e})"
     _err(msg)
-    return 2
+    return EXIT_BAD_INPUT
 
 
 def _process(args: argparse.Namespace) -> int:
     out = Path(args.out)
+    refuse_overwrite({"--out": out}, [args.raw])
     log = read_raw_log(args.raw)
     calibrate = args.calibrate_seconds or float(log.header.get("calibrate_seconds", 1.0))
     settings = _settings(args, out, calibrate)
@@ -171,9 +176,9 @@ def _process(args: argparse.Namespace) -> int:
 
 
 def _emulate(args: argparse.Namespace) -> int:
-    from .emulator import FlockEmulator
-    from .performance import Performance
-    from .ptyserver import EmulatorServer
+    from gesturelab.capture.emulator import FlockEmulator
+    from gesturelab.capture.performance import Performance
+    from gesturelab.capture.ptyserver import EmulatorServer
 
     take = read_gst(args.take).gesture
     layout = layout_for_take(take.joints, birds=args.birds)
@@ -187,40 +192,26 @@ def _emulate(args: argparse.Namespace) -> int:
             time.sleep(0.2)
         if server.error is not None:
             _err(f"emulator failed: {server.error}")
-            return 2
+            return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         pass
     finally:
         server.stop()
-    return 0
+    return EXIT_OK
 
 
+@guarded(_PROG)
 def run_capture(args: argparse.Namespace) -> int:
     """Run a parsed ``capture`` command; returns 0, 1 or 2 (see the module docstring)."""
-    command = {"record": _record, "process": _process, "emulate": _emulate}.get(
-        getattr(args, "capture_command", None))
-    if command is None:
-        _err("expected a command: record, process or emulate")
-        return 2
+    command = {"record": _record, "process": _process, "emulate": _emulate}[
+        args.capture_command]
     try:
         return command(args)
-    except KeyboardInterrupt:
-        _err("interrupted")
-        return 2
-    except (GestureLabError, OSError, ValueError) as e:
-        _err(str(e) or type(e).__name__)
-        return 2
-    except Exception as e:  # noqa: BLE001 - a one-line message, never a traceback
-        _err(f"internal error: {type(e).__name__}: {e}")
-        return 2
+    except ModuleNotFoundError as e:
+        if e.name != "serial":
+            raise
+        _err("recording needs pyserial: pip install pyserial")
+        return EXIT_BAD_INPUT
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry point (``python -m gesturelab.capture.commands``)."""
-    parser = argparse.ArgumentParser(prog="gesturelab")
-    add_capture_parser(parser.add_subparsers(dest="command"))
-    return run_capture(parser.parse_args(argv))
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+__all__ = ["add_capture_arguments", "run_capture"]

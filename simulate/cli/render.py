@@ -13,27 +13,20 @@ from dataclasses import replace
 
 from gesturelab.model.exceptions import GestureLabError
 
-from .report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK, TakeReport
-
-
-def _size(text: str) -> tuple[int, int]:
-    from .render.layout import parse_size
-
-    try:
-        return parse_size(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
+from ..report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK, TakeReport
+from .arguments import add_xyzw, quaternion_order, size
+from .errors import guarded
+from .outputs import existing_files, refuse_render_over_inputs
 
 
 def add_render_arguments(p: argparse.ArgumentParser, *, paths: bool = True) -> None:
     """The flags of ``render`` (``paths=False``: without PATH, for reuse under ``validate``)."""
     if paths:
         p.add_argument("paths", nargs="+", metavar="PATH",
-                       help=".gst files or directories (searched recursively)")
+                       help=".gst takes, .bvh clips, or directories (searched recursively)")
         p.add_argument("--out", metavar="DIR", default="renders",
                        help="folder for the videos and contact sheets (default renders/)")
-        p.add_argument("--xyzw", action="store_true",
-                       help="the files store quaternions as x, y, z, w (default w, x, y, z)")
+        add_xyzw(p)
         p.add_argument("--profile", metavar="FILE",
                        help="settings (TOML) over the default and the library's gesturelab.toml")
         p.add_argument("--performer", metavar="BODY", help="with --avatar: render the take on "
@@ -42,8 +35,9 @@ def add_render_arguments(p: argparse.ArgumentParser, *, paths: bool = True) -> N
                        "bundled name)")
         p.add_argument("--retargeted", metavar="FILE", help="with --performer/--avatar: a third "
                        "panel, this take (from `gesturelab retarget`) on the avatar")
-    p.add_argument("--size", type=_size, default=(640, 480), metavar="WxH",
-                   help="frame size in pixels, even numbers (default 640x480)")
+    p.add_argument("--size", type=size, default=(640, 480), metavar="WxH",
+                   help="frame size in pixels, even numbers from 160x120 to 1920x1080 "
+                   "(default 640x480)")
     p.add_argument("--quality", choices=("fast", "high"), default="fast",
                    help="fast (default: no shadows, reflections or multisampling) or high")
 
@@ -54,29 +48,30 @@ def _print_written(done) -> None:
               f"and {t.sheet}")
 
 
+@guarded()
 def run_render(args: argparse.Namespace) -> int:
     """Validate and render every take; the exit code is the verdict (see the module)."""
     try:
         return _run(args)
-    except GestureLabError as e:
-        print(f"gesturelab: {e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
     except ValueError as e:  # a size or quality passed programmatically
+        if isinstance(e, GestureLabError):
+            raise
         print(f"gesturelab: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .library import discover
-    from .render.gl import choose_backend
-    from .settings import Profile, profile_for
-    from .validation import check_gesture, checking_humanoid, read_take_report, unmodelled_notes
+    from ..library import discover
+    from ..render.gl import choose_backend
+    from ..settings import Profile, profile_for
+    from ..validation import check_gesture, checking_humanoid, read_take_report, unmodelled_notes
 
     backend = choose_backend()  # fail fast, before validating anything
     if getattr(args, "performer", None) or getattr(args, "avatar", None):
         return _run_side_by_side(args, backend)
     found = discover(args.paths)
-    order = "xyzw" if getattr(args, "xyzw", False) else "wxyz"
+    refuse_render_over_inputs("--out", args.out, found.files)
+    order = quaternion_order(args)
     for path, why in found.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
     profiles: dict[str, Profile] = {}
@@ -106,12 +101,12 @@ def _run(args: argparse.Namespace) -> int:
 
 def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
     """``render TAKE --performer P --avatar A [--retargeted R]``: one mp4 per take."""
-    from .checks.limb_length import compare, snapshot
-    from .render.names import output_path, safe_stem
-    from .render.quality import quality
-    from .render.side_by_side import Panel, render_side_by_side
-    from .settings import profile_for
-    from .validation import check_gesture, humanoid_for, read_take_report
+    from ..checks.limb_length import compare, snapshot
+    from ..render.names import output_path, safe_stem
+    from ..render.quality import quality
+    from ..render.side_by_side import Panel, render_side_by_side
+    from ..settings import profile_for
+    from ..validation import check_gesture, humanoid_for, read_take_report
 
     if not (args.performer and args.avatar):
         print("gesturelab: render: --performer and --avatar go together", file=sys.stderr)
@@ -122,7 +117,9 @@ def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
         if retargeted is None:
             print(f"gesturelab: {r.error}", file=sys.stderr)
             return EXIT_BAD_INPUT
-    order = "xyzw" if getattr(args, "xyzw", False) else "wxyz"
+    refuse_render_over_inputs("--out", args.out, [*args.paths, *existing_files(
+        [args.retargeted, args.performer, args.avatar, getattr(args, "profile", None)])])
+    order = quaternion_order(args)
     failed = False
     for path in args.paths:
         report, g = read_take_report(path, order=order)
@@ -160,12 +157,12 @@ def render_validated(items, args: argparse.Namespace, profiles=None, backend: st
     pairs, ``args.render`` (or ``args.out``) the folder, ``args.size`` and
     ``args.quality`` as parsed. Raises what :func:`.render.render_reports` raises.
     """
-    from .render.batch import render_reports
+    from ..render.batch import render_reports
 
     out_dir = getattr(args, "out", None) or getattr(args, "render", None) or "renders"
     return render_reports(items, out_dir, size=tuple(args.size), quality=args.quality,
                           profile=profiles or None,
-                          order="xyzw" if getattr(args, "xyzw", False) else "wxyz",
+                          order=quaternion_order(args),
                           backend=backend, avatar=getattr(args, "avatar", None))
 
 

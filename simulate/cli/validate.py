@@ -11,62 +11,61 @@ from gesturelab.model.body import read_body_profile
 from gesturelab.model.exceptions import GestureLabError
 from gesturelab.model.gesture import Gesture
 
-from .io import write_text_atomic
-from .library import discover
-from .report import EXIT_BAD_INPUT, TakeReport, exit_code, format_summary, format_take
-from .settings import Profile, profile_for
-from .findings import Finding
-from .validation import humanoid_for, read_take_report, validate_take
-
-
-def _jobs(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, found {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"expected at least 1 job, found {n}")
-    return n
-
-
-def _grid(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, found {text!r}") from None
-    if n == 1 or n < 0:
-        raise argparse.ArgumentTypeError(f"expected 0 (off) or at least 2 points, found {n}")
-    return n
+from ..findings import Finding
+from ..io import write_text_atomic
+from ..library import discover
+from ..report import (
+    EXIT_BAD_INPUT,
+    TakeReport,
+    exit_code,
+    format_severity_notes,
+    format_summary,
+    format_take,
+)
+from ..settings import Profile, profile_for
+from ..validation import humanoid_for, read_take_report, validate_take
+from .errors import guarded
+from .arguments import MAX_BLEND_GRID, MAX_JOBS, add_xyzw, blend_grid, quaternion_order, whole_number
+from .outputs import existing_files, refuse_overwrite, refuse_render_over_inputs
 
 
 def add_validate_arguments(p: argparse.ArgumentParser) -> None:
     """The flags of ``validate``."""
     p.add_argument("paths", nargs="+", metavar="PATH",
-                   help=".gst files or directories (searched recursively)")
-    p.add_argument("--xyzw", action="store_true",
-                   help="the files store quaternions as x, y, z, w (default w, x, y, z)")
+                   help=".gst takes, .bvh clips, or directories (searched recursively for both)")
+    add_xyzw(p)
     p.add_argument("--profile", metavar="FILE",
                    help="settings (TOML) over the default and the library's gesturelab.toml")
     p.add_argument("--json", metavar="FILE", help="write every finding and the settings used as "
-                   "JSON ('-' for stdout)")
+                   "JSON ('-' for stdout: then stdout holds only the JSON and the text report "
+                   "goes to stderr)")
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report (a test case per take)")
     p.add_argument("--format", choices=("text", "github"), default="text",
                    help="stdout format: text (default) or GitHub workflow annotations")
-    p.add_argument("--jobs", type=_jobs, default=1, metavar="N",
-                   help="validate in N parallel processes (default 1)")
-    p.add_argument("--blend-grid", type=_grid, default=None, metavar="N",
+    p.add_argument("--jobs", type=whole_number(1, MAX_JOBS, "a number of jobs"), default=1,
+                   metavar="N", help=f"validate in N parallel processes (default 1, at most "
+                   f"{MAX_JOBS})")
+    p.add_argument("--blend-grid", type=blend_grid, default=None, metavar="N",
                    help="for gestures of several takes: check blends at N points per parameter "
-                   "(default: the settings' [blend] grid_points, 5; 0 turns it off)")
+                   f"(default: the settings' [blend] grid_points, 5; 0 turns it off; at most "
+                   f"{MAX_BLEND_GRID})")
     p.add_argument("--render", nargs="?", const="renders", default=None, metavar="DIR",
                    help="also write an mp4 preview and a contact sheet per take into DIR "
                    "(default renders/)")
-    from .commands_render import add_render_arguments
+    from .render import add_render_arguments
 
     add_render_arguments(p, paths=False)
     p.add_argument("--performer", metavar="BODY", help="body profile (TOML, or a bundled name) "
                    "of the person recorded: adds the limb_length check")
     p.add_argument("--avatar", metavar="BODY", help="body profile of the avatar that performs "
                    "(default: the settings' [avatar]); adds the limb_length check")
+
+
+def add_info_arguments(p: argparse.ArgumentParser) -> None:
+    """The flags of ``info``."""
+    p.add_argument("paths", nargs="+", metavar="PATH",
+                   help=".gst takes, .bvh clips, or directories (searched recursively for both)")
+    add_xyzw(p)
 
 
 def _validate_one(args: tuple) -> tuple[TakeReport, Gesture | None]:
@@ -93,7 +92,7 @@ def _with_library_findings(reports: list[TakeReport], gestures: list[Gesture | N
         takes = [(tasks[i][0], gestures[i]) for i in idx if gestures[i] is not None]
         if len({g.name for _, g in takes}) == len(takes):
             continue  # no gesture with two takes here
-        from .blend import library_findings
+        from ..blend import library_findings
 
         profile = profiles[root]
         humanoid = humanoid_for(profile, args.avatar)
@@ -113,10 +112,11 @@ def _with_library_findings(reports: list[TakeReport], gestures: list[Gesture | N
     return out
 
 
+@guarded()
 def run_info(args: argparse.Namespace) -> int:
     """Describe each take; 0 when every file reads, 2 otherwise."""
     found = discover(args.paths)
-    order = "xyzw" if args.xyzw else "wxyz"
+    order = quaternion_order(args)
     for path, why in found.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
     bad = bool(found.problems)
@@ -130,10 +130,15 @@ def run_info(args: argparse.Namespace) -> int:
     return EXIT_BAD_INPUT if bad else 0
 
 
+@guarded()
 def run_validate(args: argparse.Namespace) -> int:
-    """Validate every take; the exit code is the verdict."""
+    """Validate every take; the exit code is the verdict.
+
+    With ``--json -`` stdout holds only the JSON; the text report (or the
+    GitHub annotations) goes to stderr.
+    """
     found = discover(args.paths)
-    order = "xyzw" if args.xyzw else "wxyz"
+    order = quaternion_order(args)
     for path, why in found.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
     for body in (args.performer, args.avatar):
@@ -147,6 +152,10 @@ def run_validate(args: argparse.Namespace) -> int:
             profiles[root] = profile_for(root, args.profile)
         prof = profiles[root]
         tasks.append((f, prof.to_dict(), prof.sources, order, args.performer, args.avatar))
+    inputs = [*found.files, *existing_files([args.profile, args.performer, args.avatar]),
+              *existing_files(s for p in profiles.values() for s in p.sources)]
+    refuse_overwrite({"--json": args.json, "--junit": args.junit}, inputs)
+    refuse_render_over_inputs("--render", args.render, inputs)
     if args.jobs > 1 and len(tasks) > 1:
         from concurrent.futures import ProcessPoolExecutor
 
@@ -158,17 +167,20 @@ def run_validate(args: argparse.Namespace) -> int:
     reports = _with_library_findings(reports, [g for _, g in results], tasks, profiles,
                                      found.roots, args)
     if args.format == "github" or args.json or args.junit:
-        from .output import github_annotations, to_json, to_junit
+        from ..output import github_annotations, to_json, to_junit
+    report_to = sys.stderr if args.json == "-" else sys.stdout
     if args.format == "github":
-        sys.stdout.write(github_annotations(reports))
+        report_to.write(github_annotations(reports))
     else:
         for r in reports:
             if r.error is not None:
                 print(f"gesturelab: {r.error}", file=sys.stderr)
-            print(format_take(r))
-        print(format_summary(reports))
+            print(format_take(r), file=report_to)
+        for line in format_severity_notes(reports):
+            print(line, file=report_to)
+        print(format_summary(reports), file=report_to)
     if args.render is not None:
-        from .commands_render import render_validated
+        from .render import render_validated
 
         by_path = {f: profiles[root] for f, root in zip(found.files, found.roots, strict=True)}
         try:
@@ -191,4 +203,4 @@ def run_validate(args: argparse.Namespace) -> int:
     return exit_code(reports)
 
 
-__all__ = ["GestureLabError", "add_validate_arguments", "run_info", "run_validate"]
+__all__ = ["add_info_arguments", "add_validate_arguments", "run_info", "run_validate"]

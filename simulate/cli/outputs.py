@@ -1,0 +1,98 @@
+"""The one guard every command runs before it writes: no output over an input, no two outputs alike.
+
+A command's inputs are the files it reads (takes, raw logs, profiles, body
+profiles); its outputs are the files its flags name. Two paths are the same
+file when their resolved paths are equal or, for files that exist, when they
+share device and inode (a hard link, or a symlink resolved elsewhere).
+``-`` (stdout) is never a file.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+from gesturelab.model.exceptions import GestureLabError
+
+#: Suffixes of the files a render writes into its folder.
+RENDER_SUFFIXES = (".mp4", ".png")
+
+
+class OutputOverInputError(GestureLabError):
+    """An output flag names a file the same run reads, or another output of the run."""
+
+
+def _identity(path: str | os.PathLike[str]) -> tuple[str, tuple[int, int] | None]:
+    resolved = os.path.realpath(os.fspath(path))
+    try:
+        st = os.stat(resolved)
+    except OSError:
+        return resolved, None
+    return resolved, (st.st_dev, st.st_ino)
+
+
+def _same(a: tuple[str, tuple[int, int] | None], b: tuple[str, tuple[int, int] | None]) -> bool:
+    return a[0] == b[0] or (a[1] is not None and a[1] == b[1])
+
+
+def existing_files(candidates: Iterable[str | os.PathLike[str] | None]) -> list[str]:
+    """Those of ``candidates`` that are files on disk (a body or profile may also be a name)."""
+    return [os.fspath(c) for c in candidates if c is not None and os.path.isfile(os.fspath(c))]
+
+
+def refuse_overwrite(outputs: Mapping[str, str | os.PathLike[str] | None],
+                     inputs: Iterable[str | os.PathLike[str]]) -> None:
+    """Raise when an output would replace an input, or two outputs are one file.
+
+    Args:
+        outputs: flag (as the user typed it, e.g. ``"--json"``) -> the path it names;
+            None and ``"-"`` (stdout) are skipped.
+        inputs: every file the run reads.
+
+    Raises:
+        OutputOverInputError: one line naming the flag and both paths.
+    """
+    ins = [(os.fspath(p), _identity(p)) for p in inputs]
+    seen: list[tuple[str, str, tuple[str, tuple[int, int] | None]]] = []
+    for flag, out in outputs.items():
+        if out is None or os.fspath(out) == "-":
+            continue
+        o = os.fspath(out)
+        ident = _identity(o)
+        for src, src_ident in ins:
+            if _same(ident, src_ident):
+                raise OutputOverInputError(
+                    f"{o}: {flag} would write over an input of this run ({src}); "
+                    f"choose another file")
+        for other_flag, other, other_ident in seen:
+            if _same(ident, other_ident):
+                raise OutputOverInputError(
+                    f"{o}: {flag} and {other_flag} name the same file ({other}); "
+                    f"choose two files")
+        seen.append((flag, o, ident))
+
+
+def refuse_render_over_inputs(flag: str, folder: str | os.PathLike[str] | None,
+                              inputs: Iterable[str | os.PathLike[str]]) -> None:
+    """Raise when a render into ``folder`` could replace an input (an ``.mp4``/``.png`` in it).
+
+    A folder holding the takes is fine; only a video or a contact sheet given
+    as an input in that folder could be replaced.
+
+    Raises:
+        OutputOverInputError: one line naming the flag, the folder and the input.
+    """
+    if folder is None:
+        return
+    where = os.path.realpath(os.fspath(folder))
+    for src in inputs:
+        p = Path(os.path.realpath(os.fspath(src)))
+        if p.suffix.lower() in RENDER_SUFFIXES and str(p.parent) == where:
+            raise OutputOverInputError(
+                f"{folder}: {flag} writes videos and contact sheets where an input of this run "
+                f"is ({src}); choose another folder")
+
+
+__all__ = ["OutputOverInputError", "existing_files", "refuse_overwrite",
+           "refuse_render_over_inputs"]

@@ -1,7 +1,7 @@
 - id: gesturelab-validate
   name: gesturelab validate
-  description: Check gesture takes (.gst) for human plausibility.
+  description: Check gesture takes (.gst) and motion capture clips (.bvh) for human plausibility.
   entry: validate
   language: python
-  files: \.gst$
+  files: \.(gst|bvh)$
   require_serial: false

@@ -281,7 +281,9 @@ class Flock:
             self.serial.rts = True
         except (serial.SerialException, OSError, ValueError) as e:
             self._notify(f"cannot set RTS on {self.port} ({e}); skipping the hardware reset, "
-                         f"using stop + auto-configuration instead")
+                         f"using stop + auto-configuration instead (normal on a pseudo-terminal "
+                         f"such as `capture emulate`'s and on adapters without an RTS line; "
+                         f"the unit is initialised all the same)")
             self.rts_reset = False
             return False
         time.sleep(t.reset_high_s)

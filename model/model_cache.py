@@ -137,14 +137,16 @@ def _entries(d: Path) -> list[tuple[float, int, Path]]:
     return sorted(out)
 
 
-def prune(d: Path, *, max_entries: int = MAX_ENTRIES, max_bytes: int = MAX_BYTES) -> int:
+def prune(d: Path, *, max_entries: int | None = None, max_bytes: int | None = None) -> int:
     """Remove the least recently used entries of ``d`` beyond the bounds; returns how many.
 
     Args:
         d: the cache folder.
-        max_entries: entries to keep at most.
-        max_bytes: bytes to keep at most [bytes].
+        max_entries: entries to keep at most (default :data:`MAX_ENTRIES`).
+        max_bytes: bytes to keep at most [bytes] (default :data:`MAX_BYTES`).
     """
+    max_entries = MAX_ENTRIES if max_entries is None else max_entries
+    max_bytes = MAX_BYTES if max_bytes is None else max_bytes
     entries = _entries(d)
     total = sum(size for _, size, _ in entries)
     removed = 0

@@ -1,0 +1,53 @@
+"""What the text report says beyond the findings (#13): settings that silenced a check; blends' findings."""
+
+from __future__ import annotations
+
+import shutil
+
+import pytest
+
+from gesturelab.simulate.cli import main, validate_main
+
+from conftest import GESTURES
+
+
+def test_the_report_says_which_file_turned_errors_into_warnings(tmp_path, capsys):
+    lib = tmp_path / "lib"
+    shutil.copytree(GESTURES / "b_25", lib / "b_25")
+    (lib / "gesturelab.toml").write_text('[self_collision]\nseverity = "warning"\n'
+                                         '[angular_velocity]\nswing_severity = "warning"\n'
+                                         '[ground]\nseverity = "error"\n')
+    assert validate_main([str(lib / "b_25" / "sweep_slow_big.gst")]) == 0
+    out = capsys.readouterr().out
+    toml = (lib / "gesturelab.toml").resolve()
+    assert (f'note: [self_collision] severity = "warning" (set by {toml}): these findings only '
+            f'warn, they fail no take (1 of 1 take)') in out
+    assert f'[angular_velocity] swing_severity = "warning" (set by {toml})' in out
+    assert "[ground]" not in out
+
+
+def test_no_note_with_the_default_severities(capsys):
+    assert validate_main([str(GESTURES / "b_25" / "sweep_slow_big.gst")]) == 0
+    assert "note: [" not in capsys.readouterr().out
+
+
+@pytest.fixture
+def needs_gl():
+    from gesturelab.simulate.render import gl
+    from gesturelab.simulate.render.exceptions import GLUnavailableError
+
+    try:
+        why = gl.probe_backend(gl.choose_backend())
+    except GLUnavailableError as e:
+        why = str(e)
+    if why is not None:
+        pytest.skip(f"no offscreen OpenGL: {why}")
+
+
+def test_blend_render_prints_the_findings_not_just_the_verdict(tmp_path, capsys, needs_gl):
+    out = tmp_path / "mid.gst"
+    code = main(["blend", str(GESTURES / "cross"), "--set", "speed=0", "--set", "height=0.5",
+                 "--out", str(out), "--render", str(tmp_path / "r"), "--size", "160x120"])
+    text = capsys.readouterr().out
+    assert code == 1, text
+    assert "FAIL" in text and "self_collision" in text and "(fail)" in text

@@ -34,7 +34,12 @@ from .exceptions import (
     TakeTooShortError,
     UnknownSegmentError,
 )
-from .joints import joint_from_segments, joints_from_sensors, segment_from_sensor, sensor_from_segment
+from .joints import (
+    joint_from_segments,
+    joints_from_sensors,
+    segment_from_sensor,
+    sensor_from_segment,
+)
 from .orientation import (
     angles_from_matrix,
     matrix_from_angles,

@@ -5,11 +5,9 @@ from __future__ import annotations
 import argparse
 
 import pytest
-
+from conftest import GESTURES
 from gesturelab.simulate.cli import main
 from gesturelab.simulate.cli.arguments import assignment, number, take_name, unique_assignments
-
-from conftest import GESTURES
 
 TAKE = str(GESTURES / "b_25" / "sweep_slow_big.gst")
 

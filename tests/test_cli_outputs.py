@@ -7,15 +7,13 @@ import os
 import shutil
 
 import pytest
-
+from conftest import GESTURES
 from gesturelab.simulate.cli import main, validate_main
 from gesturelab.simulate.cli.outputs import (
     OutputOverInputError,
     refuse_overwrite,
     refuse_render_over_inputs,
 )
-
-from conftest import GESTURES
 
 TAKE = GESTURES / "b_25" / "sweep_slow_big.gst"
 

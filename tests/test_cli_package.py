@@ -8,10 +8,8 @@ import sys
 
 import pytest
 import yaml
-
-from gesturelab.simulate.cli import get_argument_parser, main
-
 from conftest import ROOT
+from gesturelab.simulate.cli import get_argument_parser, main
 
 
 def _library_sources():

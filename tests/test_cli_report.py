@@ -1,14 +1,12 @@
-"""What the text report says beyond the findings (#13): settings that silenced a check; blends' findings."""
+"""What the text report says beyond the findings (#13): silenced checks, blend findings."""
 
 from __future__ import annotations
 
 import shutil
 
 import pytest
-
-from gesturelab.simulate.cli import main, validate_main
-
 from conftest import GESTURES
+from gesturelab.simulate.cli import main, validate_main
 
 
 def test_the_report_says_which_file_turned_errors_into_warnings(tmp_path, capsys):

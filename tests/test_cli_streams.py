@@ -8,9 +8,8 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
-from gesturelab.simulate.cli import validate_main
-
 from conftest import GESTURES
+from gesturelab.simulate.cli import validate_main
 
 CROSS = GESTURES / "cross"  # every take passes, one fails on its blends: exit 1
 

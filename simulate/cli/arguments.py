@@ -148,17 +148,17 @@ def unique_assignments(pairs: list[tuple[str, float]], flag: str = "--set") -> d
 
 def stature(text: str) -> float:
     """``--stature M``: standing height [m], in the range a body profile accepts."""
-    return number(*STATURE_RANGE, "m")(text)
+    return number(STATURE_RANGE[0], STATURE_RANGE[1], "m")(text)
 
 
 def mass(text: str) -> float:
     """``--mass KG``: body mass [kg], in the range a body profile accepts."""
-    return number(*MASS_RANGE, "kg")(text)
+    return number(MASS_RANGE[0], MASS_RANGE[1], "kg")(text)
 
 
 def framerate(text: str) -> float:
     """``--framerate HZ``: frames per second [Hz], within :data:`FRAMERATE_RANGE_HZ`."""
-    return number(*FRAMERATE_RANGE_HZ, "Hz")(text)
+    return number(FRAMERATE_RANGE_HZ[0], FRAMERATE_RANGE_HZ[1], "Hz")(text)
 
 
 def size(text: str) -> tuple[int, int]:

@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-
 from ..library import discover
 from ..report import EXIT_BAD_INPUT, EXIT_OK
 from .arguments import add_xyzw, assignment, quaternion_order, unique_assignments

@@ -95,7 +95,7 @@ def add_capture_arguments(cap: argparse.ArgumentParser) -> None:
 
 
 def _err(msg: str) -> None:
-    print(f"{_PROG}: error: {msg}", file=sys.stderr)
+    print(f"{_PROG}: {msg}", file=sys.stderr)
 
 
 def _settings(args: argparse.Namespace, out: Path, calibrate: float) -> ProcessSettings:

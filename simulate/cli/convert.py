@@ -14,9 +14,9 @@ from ..report import EXIT_BAD_INPUT, EXIT_OK
 from .arguments import (
     MAX_FRAME_INDEX,
     add_xyzw,
-    quaternion_order,
     assignment,
     framerate,
+    quaternion_order,
     stature,
     take_name,
     unique_assignments,
@@ -73,10 +73,9 @@ def run_convert(args: argparse.Namespace) -> int:
               f"{', '.join(g.joints)}")
         return EXIT_OK
     if kinds == (".gst", ".bvh"):
+        from gesturelab.capture.bvh.writer import gesture_to_bvh
         from gesturelab.model.gst import read_gst
         from gesturelab.model.skeleton import default_skeleton
-
-        from gesturelab.capture.bvh.writer import gesture_to_bvh
 
         gf = read_gst(src, order=quaternion_order(args))
         sk = default_skeleton(2)

@@ -14,9 +14,7 @@ import importlib
 import sys
 from collections.abc import Callable, Sequence
 
-from gesturelab.model.exceptions import GestureLabError
-
-from ..report import EXIT_BAD_INPUT, EXIT_OK
+from ..report import EXIT_BAD_INPUT
 from .errors import run_guarded
 
 

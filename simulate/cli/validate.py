@@ -8,7 +8,6 @@ import sys
 from dataclasses import replace
 
 from gesturelab.model.body import read_body_profile
-from gesturelab.model.exceptions import GestureLabError
 from gesturelab.model.gesture import Gesture
 
 from ..findings import Finding
@@ -24,8 +23,15 @@ from ..report import (
 )
 from ..settings import Profile, profile_for
 from ..validation import humanoid_for, read_take_report, validate_take
+from .arguments import (
+    MAX_BLEND_GRID,
+    MAX_JOBS,
+    add_xyzw,
+    blend_grid,
+    quaternion_order,
+    whole_number,
+)
 from .errors import guarded
-from .arguments import MAX_BLEND_GRID, MAX_JOBS, add_xyzw, blend_grid, quaternion_order, whole_number
 from .outputs import existing_files, refuse_overwrite, refuse_render_over_inputs
 
 
@@ -39,7 +45,8 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", metavar="FILE", help="write every finding and the settings used as "
                    "JSON ('-' for stdout: then stdout holds only the JSON and the text report "
                    "goes to stderr)")
-    p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report (a test case per take)")
+    p.add_argument("--junit", metavar="FILE",
+                   help="write a JUnit XML report (a test case per take)")
     p.add_argument("--format", choices=("text", "github"), default="text",
                    help="stdout format: text (default) or GitHub workflow annotations")
     p.add_argument("--jobs", type=whole_number(1, MAX_JOBS, "a number of jobs"), default=1,
@@ -183,12 +190,7 @@ def run_validate(args: argparse.Namespace) -> int:
         from .render import render_validated
 
         by_path = {f: profiles[root] for f, root in zip(found.files, found.roots, strict=True)}
-        try:
-            render_validated(list(zip(reports, [g for _, g in results], strict=True)), args,
-                             by_path)
-        except GestureLabError as e:
-            print(f"gesturelab: {e}", file=sys.stderr)
-            return EXIT_BAD_INPUT
+        render_validated(list(zip(reports, [g for _, g in results], strict=True)), args, by_path)
     settings = next(iter(profiles.values())).to_dict() if profiles else None
     if args.json:
         text = to_json(reports, settings)

@@ -7,16 +7,12 @@ import os
 import sys
 from dataclasses import replace
 
-from gesturelab.model.body import read_body_profile
 from gesturelab.model.exceptions import GestureLabError
-from gesturelab.model.gesture import Gesture
 
 from .io import write_text_atomic
 from .library import discover
-from .report import EXIT_BAD_INPUT, TakeReport, exit_code, format_summary, format_take
-from .settings import Profile, profile_for
-from .findings import Finding
-from .validation import humanoid_for, read_take_report, validate_take
+from .report import EXIT_BAD_INPUT, format_summary, format_take
+from .validation import ValidationOptions, read_take_report, validate_paths
 
 
 def _jobs(text: str) -> int:
@@ -69,48 +65,25 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
                    "(default: the settings' [avatar]); adds the limb_length check")
 
 
-def _validate_one(args: tuple) -> tuple[TakeReport, Gesture | None]:
-    path, values, sources, order, performer, avatar = args
-    return validate_take(path, Profile.from_dict(values, sources), order=order,  # type: ignore
-                         performer=performer, avatar=avatar)
+def _process_pool_map(jobs: int):
+    """A :data:`~.validation.TaskMap` over ``jobs`` local processes (order kept)."""
+    def run(fn, tasks):
+        if jobs <= 1 or len(tasks) < 2:
+            return [fn(t) for t in tasks]
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=min(jobs, len(tasks), os.cpu_count() or 1)) as ex:
+            return list(ex.map(fn, tasks))
+    return run
 
 
-def _with_library_findings(reports: list[TakeReport], gestures: list[Gesture | None],
-                           tasks: list, profiles: dict[str, Profile], roots: tuple[str, ...],
-                           args: argparse.Namespace) -> list[TakeReport]:
-    """Reports with the gesture-level findings (``consistency``, ``blend``) added.
-
-    Takes are grouped by library root (each root has its own settings); within a
-    root, takes sharing a name are one gesture.
-    """
-    if len(tasks) < 2:
-        return reports  # one take is no gesture of several
-    by_root: dict[str, list[int]] = {}
-    for i, root in enumerate(roots):
-        by_root.setdefault(root, []).append(i)
-    extra: dict[str, list] = {}
-    for root, idx in by_root.items():
-        takes = [(tasks[i][0], gestures[i]) for i in idx if gestures[i] is not None]
-        if len({g.name for _, g in takes}) == len(takes):
-            continue  # no gesture with two takes here
-        from .blend import library_findings
-
-        profile = profiles[root]
-        humanoid = humanoid_for(profile, args.avatar)
-        found = library_findings(takes, profile, humanoid, blend_grid=args.blend_grid,
-                                 take_findings={tasks[i][0]: list(reports[i].findings)
-                                                for i in idx})
-        for path, fs in found.items():
-            extra.setdefault(path, []).extend(fs)
-    if not extra:
-        return reports
-    out = []
-    for r in reports:
-        more = extra.get(r.path)
-        if more:
-            r = replace(r, findings=tuple(sorted(r.findings + tuple(more), key=Finding.sort_key)))
-        out.append(r)
-    return out
+def validation_options(args: argparse.Namespace) -> ValidationOptions:
+    """The validation options the flags of a command say."""
+    return ValidationOptions(order="xyzw" if getattr(args, "xyzw", False) else "wxyz",
+                             profile=getattr(args, "profile", None),
+                             performer=getattr(args, "performer", None),
+                             avatar=getattr(args, "avatar", None),
+                             blend_grid=getattr(args, "blend_grid", None))
 
 
 def run_info(args: argparse.Namespace) -> int:
@@ -132,31 +105,11 @@ def run_info(args: argparse.Namespace) -> int:
 
 def run_validate(args: argparse.Namespace) -> int:
     """Validate every take; the exit code is the verdict."""
-    found = discover(args.paths)
-    order = "xyzw" if args.xyzw else "wxyz"
-    for path, why in found.problems:
+    run = validate_paths(args.paths, validation_options(args),
+                         map_tasks=_process_pool_map(args.jobs))
+    for path, why in run.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
-    for body in (args.performer, args.avatar):
-        if body is not None:
-            read_body_profile(body)  # a bad body profile is one error, before any work
-    # Settings per library root: the default, the library's gesturelab.toml, --profile.
-    profiles: dict[str, Profile] = {}
-    tasks = []
-    for f, root in zip(found.files, found.roots, strict=True):
-        if root not in profiles:
-            profiles[root] = profile_for(root, args.profile)
-        prof = profiles[root]
-        tasks.append((f, prof.to_dict(), prof.sources, order, args.performer, args.avatar))
-    if args.jobs > 1 and len(tasks) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=min(args.jobs, len(tasks), os.cpu_count() or 1)) as ex:
-            results = list(ex.map(_validate_one, tasks))
-    else:
-        results = [_validate_one(t) for t in tasks]
-    reports = [r for r, _ in results]
-    reports = _with_library_findings(reports, [g for _, g in results], tasks, profiles,
-                                     found.roots, args)
+    reports = list(run.reports)
     if args.format == "github" or args.json or args.junit:
         from .output import github_annotations, to_json, to_junit
     if args.format == "github":
@@ -170,25 +123,20 @@ def run_validate(args: argparse.Namespace) -> int:
     if args.render is not None:
         from .commands_render import render_validated
 
-        by_path = {f: profiles[root] for f, root in zip(found.files, found.roots, strict=True)}
         try:
-            render_validated(list(zip(reports, [g for _, g in results], strict=True)), args,
-                             by_path)
+            render_validated(list(zip(reports, run.gestures, strict=True)), args, run.profiles)
         except GestureLabError as e:
             print(f"gesturelab: {e}", file=sys.stderr)
             return EXIT_BAD_INPUT
-    settings = next(iter(profiles.values())).to_dict() if profiles else None
     if args.json:
-        text = to_json(reports, settings)
+        text = to_json(reports, run.settings)
         if args.json == "-":
             sys.stdout.write(text)
         else:
             write_text_atomic(args.json, text)
     if args.junit:
         write_text_atomic(args.junit, to_junit(reports))
-    if found.problems:
-        return EXIT_BAD_INPUT
-    return exit_code(reports)
+    return run.exit_code
 
 
 __all__ = ["GestureLabError", "add_validate_arguments", "run_info", "run_validate"]

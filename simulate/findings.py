@@ -5,9 +5,15 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Literal
 
-#: The names of the checks; every finding carries one.
-CHECKS = ("joint_limit", "self_collision", "ground", "angular_velocity", "spike", "torque",
-          "tracking", "limb_length", "consistency", "blend")
+
+
+def __getattr__(name: str) -> object:
+    """``CHECKS``: the names of the registered checks; every finding carries one."""
+    if name == "CHECKS":
+        from .checks.registry import check_names
+
+        return check_names()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 Severity = Literal["error", "warning"]
 
@@ -17,7 +23,7 @@ class Finding:
     """One thing a check found.
 
     Attributes:
-        check: which check (one of :data:`CHECKS`).
+        check: which check (a registered one: :func:`.checks.registry.check_names`).
         severity: ``"error"`` fails the take; ``"warning"`` does not.
         where: the joint, or the segment pair as ``"a/b"``, or the take for library findings.
         first_frame: first frame (0-based) of the range where it holds.
@@ -41,8 +47,11 @@ class Finding:
     worst_frame: int | None = None
 
     def __post_init__(self) -> None:
-        if self.check not in CHECKS:
-            raise ValueError(f"unknown check {self.check!r}; checks: {', '.join(CHECKS)}")
+        from .checks.registry import check_names
+
+        names = check_names()
+        if self.check not in names:
+            raise ValueError(f"unknown check {self.check!r}; checks: {', '.join(names)}")
         if self.severity not in ("error", "warning"):
             raise ValueError(f"severity must be 'error' or 'warning', got {self.severity!r}")
         if self.last_frame < self.first_frame:

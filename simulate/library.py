@@ -7,8 +7,6 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-#: File endings that `validate` reads (BVH clips are imported on the fly).
-TAKE_SUFFIXES = (".gst", ".bvh")
 
 
 @dataclass(frozen=True)
@@ -27,12 +25,17 @@ class Discovered:
 
 
 def discover(paths: Iterable[str | os.PathLike[str]],
-             suffixes: tuple[str, ...] = TAKE_SUFFIXES) -> Discovered:
+             suffixes: tuple[str, ...] | None = None) -> Discovered:
     """Expand files and directories (recursively) into take files.
 
     A file given by name is taken whatever its ending; inside directories only
-    files ending in ``suffixes`` count. Duplicates are dropped.
+    files ending in ``suffixes`` count (default: every ending there is a
+    reader for, :func:`.readers.take_suffixes`). Duplicates are dropped.
     """
+    if suffixes is None:
+        from .readers import take_suffixes
+
+        suffixes = take_suffixes()
     files: list[str] = []
     roots: list[str] = []
     problems: list[tuple[str, str]] = []

@@ -9,6 +9,8 @@ that name the file and the key.
 
 from __future__ import annotations
 
+import functools
+import math
 import os
 import tomllib
 from collections.abc import Mapping
@@ -16,7 +18,7 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Any, Literal
 
 from gesturelab.model.exceptions import ProfileError
 
@@ -69,8 +71,16 @@ class Profile:
         return cls(MappingProxyType({s: MappingProxyType(dict(v)) for s, v in values.items()}),
                    tuple(sources))
 
-    def overridden(self, data: Mapping[str, Mapping[str, Any]], source: str) -> Profile:
-        """This profile with ``data`` applied on top (checked against the known keys)."""
+    def overridden(self, data: Mapping[str, Mapping[str, Any]], source: str,
+                   text: str | None = None) -> Profile:
+        """This profile with ``data`` applied on top (checked against the known keys).
+
+        Args:
+            text: the TOML text ``data`` was read from, so that an error names its line.
+
+        Raises:
+            ProfileError: ``file:line: [section] key: expected ..., found ...``.
+        """
         merged = {s: dict(v) for s, v in self.values.items()}
         for sec, entries in data.items():
             if sec not in merged:
@@ -82,44 +92,184 @@ class Profile:
                 if key not in merged[sec]:
                     raise ProfileError(f"{source}: unknown key {key!r} in [{sec}]; keys: "
                                        f"{', '.join(sorted(merged[sec]))}")
-                merged[sec][key] = _checked(sec, key, merged[sec][key], val, source)
+                try:
+                    merged[sec][key] = checked_value(sec, key, merged[sec][key], val)
+                except ValueError as e:
+                    line = _line_of(text, sec, key)
+                    where = f"{source}:{line}" if line is not None else source
+                    raise ProfileError(f"{where}: [{sec}] {key}: {e}") from None
         return Profile(MappingProxyType({s: MappingProxyType(v) for s, v in merged.items()}),
                        self.sources + (source,))
 
 
-def _checked(sec: str, key: str, default: Any, value: Any, source: str) -> Any:
-    where = f"{source}: [{sec}] {key}"
+@dataclass(frozen=True)
+class Setting:
+    """The type and range of one setting.
+
+    Attributes:
+        kind: ``number`` (a float), ``integer`` (a whole number), ``numbers`` (a
+            list of floats of the default's length), ``flag`` (true or false),
+            ``choice`` (one of ``choices``).
+        lo, hi: the closed range a number (or every number of a list) must lie in.
+        choices: the allowed strings of a ``choice``.
+        odd: an ``integer`` that must be odd (a centred window).
+        off: a value outside ``lo``-``hi`` that is also accepted (``0`` = off).
+        unit: the unit, for messages.
+    """
+
+    kind: Literal["number", "integer", "numbers", "flag", "choice"] = "number"
+    lo: float = 0.0
+    hi: float = 1e6
+    choices: tuple[str, ...] = ()
+    odd: bool = False
+    off: float | None = None
+    unit: str = ""
+
+    def describe(self) -> str:
+        """What a value must be, as a message says it."""
+        if self.kind == "flag":
+            return "true or false"
+        if self.kind == "choice":
+            return " or ".join(repr(c) for c in self.choices)
+        what = {"number": "a number", "integer": "a whole number",
+                "numbers": "a list of numbers"}[self.kind]
+        if self.odd:
+            what = "an odd whole number"
+        rng = f"from {self.lo:g} to {self.hi:g}{' ' + self.unit if self.unit else ''}"
+        off = f" (or {self.off:g}: off)" if self.off is not None else ""
+        return f"{what} {rng}{off}"
+
+
+SEVERITY = Setting("choice", choices=("error", "warning"))
+
+#: Settings by the unit their key ends in: a unit sets what is physically sensible.
+#: (suffix, setting), first match wins; a key matching none is a number from 0 to 1e6.
+_BY_SUFFIX: tuple[tuple[str, Setting], ...] = (
+    ("severity", SEVERITY),
+    ("_deg_s", Setting(lo=1.0, hi=100_000.0, unit="deg/s")),
+    ("_deg", Setting(lo=0.0, hi=360.0, unit="deg")),
+    ("_cm", Setting(lo=0.0, hi=200.0, unit="cm")),
+    ("_nm", Setting(lo=0.01, hi=10_000.0, unit="N m")),
+    ("_kg", Setting(lo=1.0, hi=500.0, unit="kg")),
+    ("_m", Setting(lo=0.3, hi=3.0, unit="m")),
+    ("_s", Setting(lo=0.0, hi=10.0, unit="s")),
+    ("_frames", Setting("integer", lo=1, hi=101, unit="frames")),
+)
+
+#: The sections no check owns, and keys whose type or range their unit does not tell.
+_SECTION_SETTINGS: dict[str, dict[str, Setting]] = {
+    "avatar": {"sex": Setting("choice", choices=("male", "female"))},
+    "retarget": {
+        "iterations": Setting("integer", lo=1, hi=1000),
+        "smoothing_frames": Setting("integer", lo=1, hi=51, odd=True, unit="frames"),
+        "damping": Setting(lo=1e-6, hi=10.0, unit="m"),
+        "orientation_weight": Setting(lo=0.0, hi=100.0, unit="m/rad"),
+    },
+}
+
+
+def setting_for(section: str, key: str, default: Any) -> Setting:
+    """The type and range of ``[section] key`` (the default value gives its shape)."""
+    declared = _SECTION_SETTINGS.get(section, {}).get(key)
+    if declared is None:
+        declared = _check_settings().get(section, {}).get(key)
+    if declared is not None:
+        return declared
     if isinstance(default, bool):
-        if not isinstance(value, bool):
-            raise ProfileError(f"{where}: expected true or false, found {value!r}")
-        return value
-    if isinstance(default, int | float):
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ProfileError(f"{where}: expected a number, found {value!r}")
-        if value < 0:
-            raise ProfileError(f"{where}: expected a number >= 0, found {value!r}")
-        return type(default)(value) if isinstance(default, float) else value
+        return Setting("flag")
+    if key == "sex":
+        return _SECTION_SETTINGS["avatar"]["sex"]
+    rule = next((st for suffix, st in _BY_SUFFIX if key.endswith(suffix)), Setting())
     if isinstance(default, list):
+        # A table of angles may be signed (planes of elevation): -360..360.
+        lo = -rule.hi if rule.unit == "deg" else rule.lo
+        return Setting("numbers", lo=lo, hi=rule.hi, unit=rule.unit)
+    if isinstance(default, int) and rule.kind == "number":
+        return Setting("integer", lo=max(rule.lo, 0), hi=min(rule.hi, 1e6), unit=rule.unit)
+    return rule
+
+
+def _check_settings() -> dict[str, dict[str, Setting]]:
+    """The settings the registered checks declare, by section."""
+    from .checks.registry import all_checks
+
+    out: dict[str, dict[str, Setting]] = {}
+    for c in all_checks():
+        out.setdefault(c.section, {}).update(c.settings)
+    return out
+
+
+def _number_ok(v: float, st: Setting) -> bool:
+    return math.isfinite(v) and (st.lo <= v <= st.hi or (st.off is not None and v == st.off))
+
+
+def checked_value(section: str, key: str, default: Any, value: Any) -> Any:
+    """``value`` as ``[section] key`` holds it (typed), or the reason it cannot be.
+
+    Raises:
+        ValueError: the value is of the wrong type or out of range; the message
+            says what was expected and what was found.
+    """
+    st = setting_for(section, key, default)
+    found = f"found {value!r}"
+    if st.kind == "flag":
+        if not isinstance(value, bool):
+            raise ValueError(f"expected true or false, {found}")
+        return value
+    if st.kind == "choice":
+        if not isinstance(value, str) or value not in st.choices:
+            raise ValueError(f"expected {st.describe()}, {found}")
+        return value
+    if st.kind == "numbers":
         if not isinstance(value, list) or len(value) != len(default) or not all(
                 isinstance(v, int | float) and not isinstance(v, bool) for v in value):
-            raise ProfileError(f"{where}: expected a list of {len(default)} numbers, found "
-                               f"{value!r}")
+            raise ValueError(f"expected a list of {len(default)} numbers, {found}")
+        if not all(_number_ok(float(v), st) for v in value):
+            raise ValueError(f"expected {len(default)} numbers from {st.lo:g} to {st.hi:g}"
+                             f"{' ' + st.unit if st.unit else ''}, {found}")
         return [float(v) for v in value]
-    if isinstance(default, str):
-        if not isinstance(value, str):
-            raise ProfileError(f"{where}: expected a string, found {value!r}")
-        if key.endswith("severity") and value not in ("error", "warning"):
-            raise ProfileError(f"{where}: expected 'error' or 'warning', found {value!r}")
-        if key == "sex" and value not in ("male", "female"):
-            raise ProfileError(f"{where}: expected 'male' or 'female', found {value!r}")
-        return value
-    return value  # pragma: no cover
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"expected {'a whole' if st.kind == 'integer' else 'a'} number, {found}")
+    if st.kind == "integer":
+        if isinstance(value, float) and not value.is_integer():
+            raise ValueError(f"expected {st.describe()}, {found}")
+        if not _number_ok(float(value), st) or (st.odd and int(value) % 2 == 0):
+            raise ValueError(f"expected {st.describe()}, {found}")
+        return int(value)
+    if not _number_ok(float(value), st):
+        raise ValueError(f"expected {st.describe()}, {found}")
+    return float(value)
 
 
+def _line_of(text: str | None, section: str, key: str) -> int | None:
+    """The 1-based line of ``key = ...`` in ``[section]`` of a TOML text, when found."""
+    if text is None:
+        return None
+    current = ""
+    for n, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if line.startswith("[") and line.endswith("]"):
+            current = line.strip("[] ").strip()
+        elif current == section and line.split("=", 1)[0].strip().strip('"') == key:
+            return n
+    return None
+
+
+@functools.cache
 def default_profile() -> Profile:
-    """The bundled default profile."""
-    data = _load(_default_text(), "default profile")
-    frozen = MappingProxyType({s: MappingProxyType(dict(v)) for s, v in data.items()})
+    """The bundled default profile (every value checked against its setting, once)."""
+    text = _default_text()
+    data = _load(text, "default profile")
+    typed: dict[str, dict[str, Any]] = {}
+    for sec, entries in data.items():
+        typed[sec] = {}
+        for key, val in entries.items():
+            try:
+                typed[sec][key] = checked_value(sec, key, val, val)
+            except ValueError as e:  # pragma: no cover - the bundled file is tested
+                raise ProfileError(f"default profile:{_line_of(text, sec, key)}: [{sec}] "
+                                   f"{key}: {e}") from None
+    frozen = MappingProxyType({s: MappingProxyType(v) for s, v in typed.items()})
     return Profile(frozen, ("default profile",))
 
 
@@ -136,7 +286,7 @@ def read_profile_file(path: str | os.PathLike[str], base: Profile | None = None)
         raise ProfileError(f"{p}: no such profile file") from None
     except (OSError, UnicodeDecodeError) as e:
         raise ProfileError(f"{p}: cannot read: {e}") from None
-    return (base or default_profile()).overridden(_load(text, p), p)
+    return (base or default_profile()).overridden(_load(text, p), p, text)
 
 
 def find_library_profile(path: str | os.PathLike[str]) -> Path | None:

@@ -1,39 +1,50 @@
-"""Validating takes: read each, run every check, make its report.
+"""The one validation service: read takes, run the registered checks, make the reports.
 
-The checks run in this order on one take: the quaternion-level ones
-(``joint_limit``, ``angular_velocity``, ``spike``), then one playback on the
-humanoid (inverse dynamics and collision detection per frame) feeding
-``torque``, ``self_collision`` and ``ground``, then the ``tracking``
-simulation, which reuses the playback's torques as its feed-forward.
+Every command that judges takes goes through here: ``validate``, ``render``
+(which shows the same verdicts), ``blend --render``, ``retarget`` and the
+capture session. :func:`validate_paths` is the whole pipeline: find the take
+files, settle each library root's settings, read and check every take
+(:func:`check_take`, one picklable task per take that never raises for a
+take's own problem, so a bad file is that take's error and never the run's),
+then run the gesture-level checks on each gesture's several takes.
+
+The take-level checks run in registry order (:mod:`.checks.registry`): the
+quaternion-level ones, then one playback on the humanoid (inverse dynamics
+and collision detection per frame, computed once when any check needs it),
+then the ``tracking`` simulation, which reuses the playback's torques.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
-from dataclasses import replace
+import os
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
 
-from gesturelab.model.exceptions import GestureLabError, GstFormatError
-from gesturelab.model.gesture import Gesture
-from gesturelab.model.gst import QuaternionOrder, read_gst
 from gesturelab.model.body import read_body_profile
+from gesturelab.model.exceptions import GestureLabError
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.gst import QuaternionOrder
 from gesturelab.model.humanoid import Humanoid, build_humanoid
 from gesturelab.model.skeleton import UNMODELLED_HANIM_JOINTS, default_skeleton
 
-from .checks.contacts import check_ground, check_self_collision
-from .checks.joint_limit import check_joint_limits
-from .checks.limb_length import check_limb_length
-from .checks.motion import check_angular_velocity, check_spikes
-from .checks.torque import check_torques
-from .checks.tracking import check_tracking, simulate_tracking
+from .checks.registry import (
+    GestureContext,
+    TakeContext,
+    get_check,
+    run_gesture_checks,
+    run_take_checks,
+    take_checks,
+)
 from .findings import Finding
-from .playback import play
-from .report import TakeReport
-from .settings import Profile
+from .library import discover
+from .readers import read_take, reader_for
+from .report import EXIT_BAD_INPUT, TakeReport, exit_code
+from .settings import Profile, profile_for
 
-#: Every check `validate` runs on a single take, in order.
-TAKE_CHECKS = ("joint_limit", "angular_velocity", "spike", "torque", "self_collision", "ground",
-               "tracking")
+#: The take-level checks ``validate`` runs by default, in run order (from the registry).
+TAKE_CHECKS = tuple(c.name for c in take_checks())
 
 
 @functools.lru_cache(maxsize=8)
@@ -61,40 +72,24 @@ def humanoid_for(profile: Profile, avatar: str | None = None) -> Humanoid:
 
 
 def check_gesture(g: Gesture, humanoid: Humanoid, profile: Profile,
-                  checks: Sequence[str] = TAKE_CHECKS) -> list[Finding]:
-    """Every finding of the named checks on one take, worst first."""
-    found: list[Finding] = []
-    if "joint_limit" in checks:
-        found += check_joint_limits(g, profile["joint_limit"])
-    if "angular_velocity" in checks:
-        found += check_angular_velocity(g, profile["angular_velocity"])
-    if "spike" in checks:
-        found += check_spikes(g, profile["spike"])
-    needs_contacts = "self_collision" in checks or "ground" in checks
-    needs_dynamics = "torque" in checks or "tracking" in checks
-    if needs_contacts or needs_dynamics:
-        t = profile["torque"]
-        sc = profile["self_collision"]
-        depth = min(float(sc["max_depth_cm"]), float(sc["trunk_depth_cm"]),
-                    float(profile["ground"]["max_depth_cm"])) / 100.0
-        pb = play(g, humanoid, window_s=float(t["smoothing_window_s"]),
-                  order=int(t["smoothing_order"]), min_depth=depth, contacts=needs_contacts,
-                  dynamics=needs_dynamics)
-        if "torque" in checks:
-            found += check_torques(pb.torque, humanoid, t)
-        if "self_collision" in checks:
-            found += check_self_collision(pb.contacts, g.n_frames, humanoid,
-                                          profile["self_collision"], g.joints)
-        if "ground" in checks:
-            found += check_ground(pb.contacts, g.n_frames, humanoid, profile["ground"])
-        if "tracking" in checks and g.n_frames > 1:
-            result = simulate_tracking(g, humanoid, pb.torque, profile["tracking"], t)
-            glitches: dict[str, list[tuple[int, int]]] = {}
-            for f in found:
-                if f.check == "spike":
-                    glitches.setdefault(f.where, []).append((f.first_frame, f.last_frame))
-            found += check_tracking(result, profile["tracking"], glitches)
-    return sorted(found, key=Finding.sort_key)
+                  checks: Sequence[str] = TAKE_CHECKS, *,
+                  performer: Humanoid | None = None) -> list[Finding]:
+    """Every finding of the named take-level checks on one take, worst first.
+
+    Args:
+        g: the take.
+        humanoid: the body it is checked on.
+        profile: the settings.
+        checks: names of registered take-level checks (default: every one that
+            is not optional); ``limb_length`` is added when ``performer`` is given.
+        performer: the performer's body, to compare the take on (``limb_length``).
+    """
+    selected = [get_check(n) for n in checks]
+    if performer is not None and "limb_length" not in checks:
+        selected.append(get_check("limb_length"))
+    needs = frozenset().union(*(c.needs for c in selected)) if selected else frozenset()
+    ctx = TakeContext(g, humanoid, profile, performer=performer, needs=needs)
+    return run_take_checks(ctx, selected)
 
 
 def unmodelled_notes(g: Gesture, humanoid: Humanoid) -> list[str]:
@@ -110,53 +105,34 @@ def unmodelled_notes(g: Gesture, humanoid: Humanoid) -> list[str]:
 
 def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
                      ) -> tuple[TakeReport, Gesture | None]:
-    """Read ``path`` into a report with no findings yet (or the reason it cannot be read).
+    """Read ``path`` (any registered format) into a report with no findings yet.
 
-    A ``.bvh`` clip is imported on the fly (its arms, at 50 Hz; ``capture.bvh``).
+    Returns:
+        The report and the take; when the file cannot be read, a report with
+        its ``error`` (and ``error_line``) and None.
     """
-    if path.lower().endswith(".bvh"):
-        return _read_bvh_report(path)
     try:
-        gf = read_gst(path, order=order)
-    except GstFormatError as e:
-        return TakeReport(path=path, error=str(e), error_line=e.line), None
-    except GestureLabError as e:
-        return TakeReport(path=path, error=str(e)), None
-    g = gf.gesture
-    notes = list(gf.warnings)
-    if gf.normalized:
-        notes.append(f"{gf.normalized} quaternion{'s' if gf.normalized != 1 else ''} "
-                     f"normalised (norm within 1 +- 0.01)")
-    return TakeReport(path=path, name=g.name, parameters=tuple(g.parameters.items()),
-                      frames=g.n_frames, framerate=g.framerate, duration_ms=g.duration_ms,
-                      joints=g.joints, notes=tuple(notes),
-                      frame_lines=tuple(int(x) for x in gf.frame_lines)), g
-
-
-def _read_bvh_report(path: str) -> tuple[TakeReport, Gesture | None]:
-    try:
-        from gesturelab.capture.bvh import bvh_to_gesture
-    except ImportError:  # pragma: no cover - capture ships with gesturelab
-        return TakeReport(path=path, error=f"{path}: BVH import needs gesturelab's capture "
-                                           f"package"), None
-    try:
-        g = bvh_to_gesture(path)
+        t = read_take(path, order)
     except GestureLabError as e:
         return TakeReport(path=path, error=str(e), error_line=getattr(e, "line", None)), None
+    g = t.gesture
     return TakeReport(path=path, name=g.name, parameters=tuple(g.parameters.items()),
                       frames=g.n_frames, framerate=g.framerate, duration_ms=g.duration_ms,
-                      joints=g.joints, notes=("imported from BVH (arms, 50 Hz)",)), g
+                      joints=g.joints, notes=t.notes, frame_lines=t.frame_lines), g
 
 
 def checking_humanoid(path: str, profile: Profile, avatar: str | None = None
                       ) -> tuple[Humanoid, tuple[str, ...]]:
     """The body a take is checked (and shown) on, and a note saying which when it matters.
 
-    An ``avatar`` body profile when given; for a BVH clip without one, the
-    performer's measured body (:func:`performer_humanoid`); else the settings'
-    ``[avatar]``.
+    An ``avatar`` body profile when given; for a take whose file says the body
+    it was recorded on (a BVH clip), that performer's measured body
+    (:func:`performer_humanoid`); else the settings' ``[avatar]``.
+
+    Raises:
+        GestureLabError: the body cannot be measured from the file.
     """
-    if avatar is None and path.lower().endswith(".bvh"):
+    if avatar is None and reader_for(path).recorded_body is not None:
         h, note = performer_humanoid(path)
         return h, (note,)
     return humanoid_for(profile, avatar), ()
@@ -164,33 +140,225 @@ def checking_humanoid(path: str, profile: Profile, avatar: str | None = None
 
 @functools.lru_cache(maxsize=16)
 def performer_humanoid(path: str) -> tuple[Humanoid, str]:
-    """The humanoid of the person a BVH clip recorded: their stature and arm lengths.
+    """The humanoid of the person a clip recorded (its reader's ``recorded_body``).
 
     A real person's motion is checked on a body of their proportions (on the
     default avatar, hands that rested on a shorter performer's belly or thigh
     would go into it: that is the ``limb_length`` question, not plausibility).
-    Only what a BVH rig measures reliably is used: the stature and the upper
-    arm and forearm lengths; rigs put their shoulder joints well inside the
-    anatomical ones, so the shoulder breadth stays the default body's.
     """
-    from gesturelab.capture.bvh import clip_body_profile
-
-    from gesturelab.model.body import BodyProfile
-
-    measured = clip_body_profile(path)
-    keep = {k: v for k, v in measured.segments.items()
-            if k[2:] in ("upperarm", "forearm") and k[:2] in ("l_", "r_")}
-    body = BodyProfile(measured.stature, measured.mass, measured.sex, keep, path)
+    measure = reader_for(path).recorded_body
+    if measure is None:
+        raise ValueError(f"{path}: its format does not say the body it was recorded on")
+    body = measure(path)
     h = build_humanoid(body.skeleton(), mass=body.mass, sex=body.sex)  # type: ignore[arg-type]
-    arms = ", ".join(f"{k} {v:.3f} m" for k, v in sorted(keep.items()))
+    arms = ", ".join(f"{k} {v:.3f} m" for k, v in sorted(body.segments.items()))
     return h, (f"checked on the performer's measured body: stature {body.stature:.2f} m, {arms} "
                f"(give --avatar to check it on another)")
+
+
+@dataclass(frozen=True)
+class ValidationOptions:
+    """How a run validates, the same for every take of it.
+
+    Attributes:
+        order: quaternion order of ``.gst`` files (``xyzw`` for ``--xyzw``).
+        profile: a settings file over the default and each library's
+            ``gesturelab.toml`` (``--profile``), or None.
+        performer, avatar: body profiles (paths or bundled names): the take's
+            checks run on the avatar; with either given, ``limb_length``
+            compares the take on the performer's body and on the avatar's (the
+            one not given is the profile's ``[avatar]`` body).
+        blend_grid: sample points per parameter of blend-space validation
+            (None: the profile's ``[blend] grid_points``; 0: off).
+        checks: the take-level checks to run (default: every registered one).
+        gesture_checks: run the gesture-level checks on gestures of several takes.
+    """
+
+    order: QuaternionOrder = "wxyz"
+    profile: str | None = None
+    performer: str | None = None
+    avatar: str | None = None
+    blend_grid: int | None = None
+    checks: tuple[str, ...] = TAKE_CHECKS
+    gesture_checks: bool = True
+
+
+@dataclass(frozen=True)
+class TakeTask:
+    """One take to validate: everything a worker process needs (picklable).
+
+    Attributes:
+        path: the take's file.
+        profile: the settings as plain dicts (:meth:`Profile.to_dict`).
+        sources: the files those settings came from.
+        options: the run's options.
+    """
+
+    path: str
+    profile: dict[str, dict[str, Any]]
+    sources: tuple[str, ...]
+    options: ValidationOptions
+
+
+def check_take(task: TakeTask) -> tuple[TakeReport, Gesture | None]:
+    """Read and check one take; never raises for the take's own problems.
+
+    A file that cannot be read, a body that cannot be measured, or a failure
+    inside a check gives a report with that ``error`` (the take is
+    ``unreadable``), so that one bad take never stops a run. With
+    ``GESTURELAB_DEBUG=1`` an internal error is raised instead, with its traceback.
+
+    Returns:
+        The report (findings worst first) and the take (None when unreadable).
+    """
+    profile = Profile.from_dict(task.profile, task.sources)
+    opts = task.options
+    report, g = read_take_report(task.path, order=opts.order)
+    if g is None:
+        return replace(report, profile_sources=profile.sources), None
+    try:
+        humanoid, notes = checking_humanoid(task.path, profile, opts.avatar)
+        performer = None
+        if opts.performer is not None or opts.avatar is not None:
+            performer = humanoid_for(profile, opts.performer)
+        findings = check_gesture(g, humanoid, profile, opts.checks, performer=performer)
+    except GestureLabError as e:
+        return replace(report, error=str(e), error_line=getattr(e, "line", None),
+                       profile_sources=profile.sources), None
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as e:  # noqa: BLE001 - one take's failure is that take's error
+        if os.environ.get("GESTURELAB_DEBUG"):
+            raise
+        return replace(report, error=f"{task.path}: internal error while checking this take: "
+                                     f"{type(e).__name__}: {e} (GESTURELAB_DEBUG=1 shows the "
+                                     f"traceback)", profile_sources=profile.sources), None
+    notes = report.notes + notes + tuple(unmodelled_notes(g, humanoid))
+    return replace(report, findings=tuple(findings), notes=notes,
+                   profile_sources=profile.sources), g
+
+
+#: How a run maps :func:`check_take` over its tasks: ``map_tasks(fn, tasks) -> results``
+#: in the order of the tasks (serial by default; a process pool or Ray for more cores).
+TaskMap = Callable[[Callable[[TakeTask], tuple[TakeReport, Gesture | None]], Sequence[TakeTask]],
+                   Iterable[tuple[TakeReport, Gesture | None]]]
+
+
+def serial_map(fn: Callable[[TakeTask], tuple[TakeReport, Gesture | None]],
+               tasks: Sequence[TakeTask]) -> list[tuple[TakeReport, Gesture | None]]:
+    """Check the tasks one after the other in this process."""
+    return [fn(t) for t in tasks]
+
+
+@dataclass(frozen=True)
+class Validation:
+    """What a validation run found.
+
+    Attributes:
+        reports: one per take file, in the order found (gesture findings included).
+        gestures: the takes read, parallel to ``reports`` (None when unreadable).
+        profiles: the settings each take was checked with, by path.
+        problems: (path, what is wrong) for paths that gave no take file.
+    """
+
+    reports: tuple[TakeReport, ...]
+    gestures: tuple[Gesture | None, ...]
+    profiles: dict[str, Profile] = field(default_factory=dict)
+    problems: tuple[tuple[str, str], ...] = ()
+
+    @property
+    def exit_code(self) -> int:
+        """2 when a path or a take could not be read, else 1 when a take fails, else 0."""
+        if self.problems:
+            return EXIT_BAD_INPUT
+        return exit_code(self.reports)
+
+    @property
+    def settings(self) -> dict[str, dict[str, Any]] | None:
+        """The settings of the run's first library (what JSON reports keep), or None."""
+        first = next(iter(self.profiles.values()), None)
+        return first.to_dict() if first is not None else None
+
+
+def validate_paths(paths: Sequence[str | os.PathLike[str]],
+                   options: ValidationOptions = ValidationOptions(), *,
+                   map_tasks: TaskMap = serial_map) -> Validation:
+    """Validate every take under ``paths``: the pipeline every command uses.
+
+    Args:
+        paths: take files and directories (searched recursively for every
+            registered ending).
+        options: how to validate.
+        map_tasks: how to run :func:`check_take` over the takes (serial,
+            a process pool, Ray: anything that keeps the order).
+
+    Raises:
+        ProfileError: a settings file (``--profile`` or a library's
+            ``gesturelab.toml``) or a body profile is bad: a run-level error.
+    """
+    found = discover(paths)
+    for body in (options.performer, options.avatar):
+        if body is not None:
+            read_body_profile(body)  # a bad body profile is one error, before any work
+    by_root: dict[str, Profile] = {}
+    by_path: dict[str, Profile] = {}
+    tasks: list[TakeTask] = []
+    for f, root in zip(found.files, found.roots, strict=True):
+        if root not in by_root:
+            by_root[root] = profile_for(root, options.profile)
+        prof = by_path[f] = by_root[root]
+        tasks.append(TakeTask(f, prof.to_dict(), prof.sources, options))
+    results = list(map_tasks(check_take, tasks))
+    reports = [r for r, _ in results]
+    gestures = [g for _, g in results]
+    if options.gesture_checks:
+        reports = with_gesture_findings(reports, gestures, found.roots, by_root, options)
+    return Validation(tuple(reports), tuple(gestures), by_path, found.problems)
+
+
+def with_gesture_findings(reports: Sequence[TakeReport], gestures: Sequence[Gesture | None],
+                          roots: Sequence[str], profiles: dict[str, Profile],
+                          options: ValidationOptions) -> list[TakeReport]:
+    """Reports with the gesture-level findings (``consistency``, ``blend``) added.
+
+    Takes are grouped by library root (each root has its own settings); within a
+    root, takes sharing a name are one gesture. Gestures of one take give nothing.
+    """
+    from .blend.space import group_by_gesture
+
+    extra: dict[str, list[Finding]] = {}
+    by_root: dict[str, list[int]] = {}
+    for i, root in enumerate(roots):
+        by_root.setdefault(root, []).append(i)
+    for root, idx in by_root.items():
+        taken = [(reports[i].path, gestures[i]) for i in idx if gestures[i] is not None]
+        if len({g.name for _, g in taken}) == len(taken):
+            continue  # no gesture with two takes here
+        profile = profiles[root]
+        grid = (int(profile["blend"]["grid_points"]) if options.blend_grid is None
+                else int(options.blend_grid))
+        humanoid = humanoid_for(profile, options.avatar)
+        findings = {reports[i].path: reports[i].findings for i in idx}
+        for name, members in group_by_gesture(taken).items():  # type: ignore[arg-type]
+            if len(members) < 2:
+                continue
+            ctx = GestureContext(name, [p for p, _ in members], [g for _, g in members],
+                                 profile, humanoid, blend_grid=grid, take_findings=findings)
+            for path, fs in run_gesture_checks(ctx).items():
+                extra.setdefault(path, []).extend(fs)
+    out = []
+    for r in reports:
+        more = extra.get(r.path)
+        if more:
+            r = replace(r, findings=tuple(sorted(r.findings + tuple(more), key=Finding.sort_key)))
+        out.append(r)
+    return out
 
 
 def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",
                   checks: Sequence[str] = TAKE_CHECKS, performer: str | None = None,
                   avatar: str | None = None) -> TakeReport:
-    """Read and check one take file (see :func:`validate_take`)."""
+    """Read and check one take file with given settings (see :func:`validate_take`)."""
     return validate_take(path, profile, order=order, checks=checks, performer=performer,
                          avatar=avatar)[0]
 
@@ -198,23 +366,17 @@ def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz
 def validate_take(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",
                   checks: Sequence[str] = TAKE_CHECKS, performer: str | None = None,
                   avatar: str | None = None) -> tuple[TakeReport, Gesture | None]:
-    """Read and check one take file; the report and the take (None when unreadable).
+    """Read and check one take file with given settings; the report and the take.
 
-    Args:
-        performer, avatar: body profiles (paths or bundled names). The take's
-            checks run on the avatar; with either given, ``limb_length``
-            compares the take on the performer's body and on the avatar's (the
-            one not given is the profile's ``[avatar]`` body).
+    The take-level part of :func:`validate_paths` (:func:`check_take`), for a
+    caller that has its settings already.
     """
-    report, g = read_take_report(path, order=order)
-    if g is None:
-        return report, None
-    humanoid, notes = checking_humanoid(path, profile, avatar)
-    findings = check_gesture(g, humanoid, profile, checks)
-    if performer is not None or avatar is not None:
-        findings = sorted(findings + check_limb_length(g, humanoid_for(profile, performer),
-                                                       humanoid, profile["limb_length"]),
-                          key=Finding.sort_key)
-    notes = report.notes + notes + tuple(unmodelled_notes(g, humanoid))
-    return replace(report, findings=tuple(findings), notes=notes,
-                   profile_sources=profile.sources), g
+    opts = ValidationOptions(order=order, checks=tuple(checks), performer=performer,
+                             avatar=avatar)
+    return check_take(TakeTask(path, profile.to_dict(), profile.sources, opts))
+
+
+__all__ = ["TAKE_CHECKS", "TakeTask", "Validation", "ValidationOptions", "check_gesture",
+           "check_take", "checking_humanoid", "humanoid_for", "performer_humanoid",
+           "read_take_report", "serial_map", "unmodelled_notes", "validate_file",
+           "validate_paths", "validate_take", "with_gesture_findings"]

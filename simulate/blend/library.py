@@ -1,9 +1,10 @@
 """Library-level findings: ``consistency`` and ``blend`` for every gesture among many takes.
 
-This is what ``validate`` calls on a directory or on several files: the takes
-are grouped into gestures by name, and every gesture with two or more takes is
-checked for consistency and, when consistent and parametrised, has its blend
-space validated.
+The takes are grouped into gestures by name, and every gesture with two or
+more takes goes through the registered gesture-level checks
+(:mod:`..checks.gesture`): consistency and, when consistent and parametrised,
+blend-space validation. ``validate`` does the same through
+:func:`..validation.validate_paths`.
 """
 
 from __future__ import annotations
@@ -14,11 +15,6 @@ from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from ..settings import Profile
-from ..validation import check_gesture
-from .blend import blender
-from .consistency import check_consistency
-from .exceptions import BlendError
-from .grid import validate_blend_space
 from .space import group_by_gesture
 
 #: Sample points per parameter of blend-space validation when the profile does not say.
@@ -51,44 +47,22 @@ def library_findings(paths_and_gestures: list[tuple[str, Gesture]], profile: Pro
     Raises:
         ValueError: ``blend_grid`` is 1 or negative.
     """
+    from ..checks.registry import GestureContext, run_gesture_checks
+    from ..validation import check_gesture
+
     n = int(profile["blend"]["grid_points"]) if blend_grid is None else int(blend_grid)
     if n == 1 or n < 0:
         raise ValueError(f"blend_grid must be 0 (off) or at least 2 points per parameter, "
                          f"got {blend_grid}")
     out: dict[str, list[Finding]] = {}
-
-    def add(path: str, f: Finding) -> None:
-        out.setdefault(path, []).append(f)
-
+    known = take_findings or {}
     for name, members in group_by_gesture(paths_and_gestures).items():
         if len(members) < 2:
             continue
-        paths = [p for p, _ in members]
-        takes = [g for _, g in members]
-        found = check_consistency(paths, takes, profile["consistency"])
-        for path, f in found:
-            add(path, f)
-        if n == 0 or not takes[0].parameters:
-            continue
-        if any(f.severity == "error" for _, f in found):
-            add(paths[0], _not_sampled(profile, name, "its takes are not consistent "
-                                       "(see the consistency findings)"))
-            continue
-        try:
-            b = blender(takes, paths, consistency=profile["consistency"], strict=False)
-        except BlendError as e:
-            add(paths[0], _not_sampled(profile, name, str(e)))
-            continue
-        known = take_findings or {}
         per_take = {p: known[p] if p in known else check_gesture(g, humanoid, profile)
                     for p, g in members}
-        report = validate_blend_space(b, profile, humanoid, n, per_take)
-        for f in report.findings:
-            add(paths[0], f)
+        ctx = GestureContext(name, [p for p, _ in members], [g for _, g in members], profile,
+                             humanoid, blend_grid=n, take_findings=per_take)
+        for path, fs in run_gesture_checks(ctx).items():
+            out.setdefault(path, []).extend(fs)
     return {p: sorted(fs, key=Finding.sort_key) for p, fs in out.items()}
-
-
-def _not_sampled(profile: Profile, name: str, why: str) -> Finding:
-    return Finding(check="blend", severity="warning", where=name, first_frame=0, last_frame=0,
-                   value=0.0, limit=0.0, unit="", message=f"blend space of {name!r} not "
-                   f"validated: {why}")

@@ -21,6 +21,7 @@ from gesturelab.model.humanoid import Humanoid
 from ..findings import Finding
 from ..playback import Contact
 from .ranges import findings_over, span
+from .registry import Check, TakeContext, register
 
 
 def _depth_series(contacts: tuple[Contact, ...], n_frames: int,
@@ -116,3 +117,21 @@ def mujoco_name(model, body_id: int) -> str:
     import mujoco
 
     return mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body_id) or f"body{body_id}"
+
+
+def _run_self(ctx: TakeContext) -> list[Finding]:
+    return check_self_collision(ctx.playback.contacts, ctx.gesture.n_frames, ctx.humanoid,
+                                ctx.profile["self_collision"], ctx.gesture.joints)
+
+
+def _run_ground(ctx: TakeContext) -> list[Finding]:
+    return check_ground(ctx.playback.contacts, ctx.gesture.n_frames, ctx.humanoid,
+                        ctx.profile["ground"])
+
+
+SELF_COLLISION = register(Check(
+    name="self_collision", run=_run_self, order=45, needs=frozenset({"contacts"}),
+    summary="two segments that are not neighbours interpenetrating deeper than soft tissue"))
+GROUND = register(Check(
+    name="ground", run=_run_ground, order=46, needs=frozenset({"contacts"}),
+    summary="a segment below the floor"))

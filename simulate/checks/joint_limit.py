@@ -36,6 +36,7 @@ from gesturelab.model.gesture import Gesture
 
 from ..findings import Finding
 from .ranges import findings_over, span
+from .registry import Check, TakeContext, register
 
 DOWN = np.array([0.0, -1.0, 0.0])
 UP = np.array([0.0, 1.0, 0.0])
@@ -274,3 +275,12 @@ def check_joint_limits(g: Gesture, settings: Mapping) -> list[Finding]:
             out += findings_over("joint_limit", severity, ms.where, values, limit, "deg",
                                  message)
     return out
+
+
+def _run(ctx: TakeContext) -> list[Finding]:
+    return check_joint_limits(ctx.gesture, ctx.profile["joint_limit"])
+
+
+CHECK = register(Check(
+    name="joint_limit", run=_run, order=10,
+    summary="a joint beyond its anatomical range of motion, split the way the joint moves"))

@@ -31,6 +31,8 @@ from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from .ranges import findings_over, frame_ranges, span
+from ..settings import Setting
+from .registry import Check, TakeContext, register
 
 TRUNK_AND_HEAD = ("sacrum", "pelvis", "l5", "l3", "l1", "t10", "t6", "t1", "c4", "c2", "skull")
 _HEAD = ("skull", "c2", "c4")
@@ -287,3 +289,17 @@ def compare(perf: BodySnapshot, av: BodySnapshot, settings: Mapping,
     out += findings_over("limb_length", warn, "r_hand/l_hand", hands,
                          float(settings["hands_tolerance"]), "stature", hands_msg, join_gap=25)
     return out
+
+
+def _run(ctx: TakeContext) -> list[Finding]:
+    if ctx.performer is None:
+        return []
+    return check_limb_length(ctx.gesture, ctx.performer, ctx.humanoid, ctx.profile["limb_length"])
+
+
+CHECK = register(Check(
+    name="limb_length", run=_run, order=95, needs=frozenset({"performer"}), optional=True,
+    summary="what the avatar's proportions change (with --performer/--avatar)",
+    settings={"warning_severity": Setting("choice", choices=("error", "warning")),
+              "path_tolerance": Setting(lo=0.0, hi=1.0, unit="stature"),
+              "hands_tolerance": Setting(lo=0.0, hi=1.0, unit="stature")}))

@@ -16,6 +16,8 @@ from gesturelab.model.gesture import Gesture
 
 from ..findings import Finding
 from .ranges import findings_over, frame_ranges, span
+from ..settings import Setting
+from .registry import Check, TakeContext, register
 
 DOWN = np.array([0.0, -1.0, 0.0])
 UP = np.array([0.0, 1.0, 0.0])
@@ -154,3 +156,22 @@ def check_spikes(g: Gesture, settings: Mapping) -> list[Finding]:
                     message=(f"{name} {what}jumps {exc[w]:.0f} deg away and back at "
                              f"{span(a, b)} (a sensor glitch; limit {limit:.0f} deg)")))
     return out
+
+
+def _run_speed(ctx: TakeContext) -> list[Finding]:
+    return check_angular_velocity(ctx.gesture, ctx.profile["angular_velocity"])
+
+
+def _run_spikes(ctx: TakeContext) -> list[Finding]:
+    return check_spikes(ctx.gesture, ctx.profile["spike"])
+
+
+ANGULAR_VELOCITY = register(Check(
+    name="angular_velocity", run=_run_speed, order=20,
+    summary="a segment swinging, or twisting about its long axis, faster than a person can",
+    settings={"smoothing_frames": Setting("integer", lo=1, hi=51, unit="frames")}))
+SPIKE = register(Check(
+    name="spike", run=_run_spikes, order=30,
+    summary="a sensor glitch: a joint that jumps away and comes back within a few frames",
+    settings={"max_frames": Setting("integer", lo=1, hi=25, unit="frames"),
+              "reversal_ratio": Setting(lo=1.0, hi=100.0)}))

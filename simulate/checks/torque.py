@@ -17,6 +17,8 @@ from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from .ranges import findings_over, span
+from ..settings import Setting
+from .registry import Check, TakeContext, register
 
 _SPINE = {"sacroiliac", "vl5", "vl3", "vl1", "vt10", "vt6", "vt1"}
 _NECK = {"vc4", "vc2", "skullbase"}
@@ -74,3 +76,14 @@ def check_torques(torque: np.ndarray, humanoid: Humanoid, settings: Mapping,
             return f"{j} needs {worst:.0f} N m at {span(f0, f1)} (limit {lim:.0f} N m for {who})"
         out += findings_over("torque", settings["severity"], j, mag, limits[j], "N m", message)
     return out
+
+
+def _run(ctx: TakeContext) -> list[Finding]:
+    return check_torques(ctx.playback.torque, ctx.humanoid, ctx.profile["torque"])
+
+
+CHECK = register(Check(
+    name="torque", run=_run, order=40, needs=frozenset({"dynamics"}),
+    summary="inverse dynamics needing more than human maximal torque",
+    settings={"smoothing_order": Setting("integer", lo=1, hi=7),
+              "female_factor": Setting(lo=0.05, hi=1.0)}))

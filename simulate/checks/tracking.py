@@ -33,6 +33,8 @@ from gesturelab.model.humanoid import Humanoid, build_humanoid
 from ..findings import Finding
 from .ranges import findings_over, span
 from .torque import torque_limits
+from ..settings import Setting
+from .registry import Check, TakeContext, register
 
 
 @dataclass(frozen=True)
@@ -194,3 +196,17 @@ def check_tracking(result: TrackingResult, settings: Mapping,
                     f"(limit {lim:.0f} deg; {why})")
         out += findings_over("tracking", settings["severity"], j, err, limit, "deg", message)
     return out
+
+
+def _run(ctx: TakeContext) -> list[Finding]:
+    glitches: dict[str, list[tuple[int, int]]] = {}
+    for f in ctx.findings:
+        if f.check == "spike":
+            glitches.setdefault(f.where, []).append((f.first_frame, f.last_frame))
+    return check_tracking(ctx.tracking, ctx.profile["tracking"], glitches)
+
+
+CHECK = register(Check(
+    name="tracking", run=_run, order=90, needs=frozenset({"tracking", "dynamics"}),
+    summary="the humanoid driven by motors no stronger than a person's falls behind the take",
+    settings={"steps_per_frame": Setting("integer", lo=1, hi=50)}))

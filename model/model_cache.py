@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import os
 import tempfile
+from collections.abc import Sequence
 from functools import cache
 from pathlib import Path
 
@@ -44,15 +45,36 @@ def _sources_digest() -> str:
     return h.hexdigest()
 
 
-def key(kind: str, *parts: object) -> str | None:
-    """The key of a model made from ``parts`` (their ``repr`` must say all they are)."""
-    if directory() is None:
-        return None
+def digest(*parts: object, sources: Sequence[str | os.PathLike[str]] = ()) -> str:
+    """A hash of everything that shapes a model: ``parts`` (by ``repr``, which must say
+    all they are), the bytes of ``sources`` (the modules that build it), the sources
+    of this package's model builders and MuJoCo's version."""
     h = hashlib.sha256(_sources_digest().encode())
-    h.update(kind.encode())
+    for src in sources:
+        h.update(_file_digest(os.fspath(src)).encode())
     for p in parts:
         h.update(repr(p).encode())
-    return f"{kind}-{h.hexdigest()[:32]}"
+    return h.hexdigest()
+
+
+def _file_digest(path: str) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def key(kind: str, *parts: object, sources: Sequence[str | os.PathLike[str]] = ()
+        ) -> str | None:
+    """The cache key of a model made from ``parts``, or None when the cache is off.
+
+    Args:
+        kind: what the model is (a file name prefix).
+        parts: every build argument (their ``repr`` must say all they are).
+        sources: the files of the code that builds it beyond :mod:`model` (for
+            example the module that adds actuators), so that a change to them
+            is a new key.
+    """
+    if directory() is None:
+        return None
+    return f"{kind}-{digest(kind, *parts, sources=sources)[:32]}"
 
 
 def load(k: str) -> mujoco.MjModel | None:

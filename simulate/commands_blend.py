@@ -64,7 +64,7 @@ def run_blend(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from gesturelab.model.gst import format_gst, read_gst
+    from gesturelab.model.gst import format_gst
 
     from .blend import blender
     from .io import write_text_atomic
@@ -76,7 +76,9 @@ def _run(args: argparse.Namespace) -> int:
         print(f"gesturelab blend: {path}: {why}", file=sys.stderr)
         return EXIT_BAD_INPUT
     order = "xyzw" if args.xyzw else "wxyz"
-    takes = [read_gst(f, order=order).gesture for f in found.files]
+    from .readers import read_take
+
+    takes = [read_take(f, order).gesture for f in found.files]
     names = sorted({g.name for g in takes})
     if len(names) > 1:
         print(f"gesturelab blend: the takes belong to {len(names)} gestures "
@@ -107,17 +109,12 @@ def _run(args: argparse.Namespace) -> int:
 
 def _render_blend(args: argparse.Namespace, g, profile) -> int:
     """Check the blend like a take and render it: the verdict is the exit code."""
-    from dataclasses import replace
-
     from .commands_render import render_validated
-    from .report import EXIT_IMPLAUSIBLE, TakeReport
-    from .validation import check_gesture, humanoid_for
+    from .report import EXIT_IMPLAUSIBLE
+    from .validation import validate_gesture
 
-    findings = check_gesture(g, humanoid_for(profile), profile)
     stem = args.out if args.out != "-" else f"{g.name}_blend.gst"
-    report = replace(TakeReport(path=stem), name=g.name, parameters=tuple(g.parameters.items()),
-                     frames=g.n_frames, framerate=g.framerate, duration_ms=g.duration_ms,
-                     joints=g.joints, findings=tuple(findings))
+    report = validate_gesture(g, profile, label=stem)
     where = argparse.Namespace(**{**vars(args), "out": args.render})  # --out is the take
     for t in render_validated([(report, g)], where, {stem: profile}):
         print(f"wrote {t.video} and {t.sheet} ({t.verdict})")

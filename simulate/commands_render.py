@@ -67,41 +67,24 @@ def run_render(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .library import discover
+    from .commands_validate import validation_options
     from .render.gl import choose_backend
-    from .settings import Profile, profile_for
-    from .validation import check_gesture, checking_humanoid, read_take_report, unmodelled_notes
+    from .validation import validate_paths
 
     backend = choose_backend()  # fail fast, before validating anything
     if getattr(args, "performer", None) or getattr(args, "avatar", None):
         return _run_side_by_side(args, backend)
-    found = discover(args.paths)
-    order = "xyzw" if getattr(args, "xyzw", False) else "wxyz"
-    for path, why in found.problems:
+    # The same verdicts as validate: every take's checks and the gesture-level ones.
+    run = validate_paths(args.paths, validation_options(args))
+    for path, why in run.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
-    profiles: dict[str, Profile] = {}
-    by_path: dict[str, Profile] = {}
-    items: list[tuple[TakeReport, object]] = []
-    for f, root in zip(found.files, found.roots, strict=True):
-        if root not in profiles:
-            profiles[root] = profile_for(root, getattr(args, "profile", None))
-        prof = by_path[f] = profiles[root]
-        report, g = read_take_report(f, order=order)
-        if g is None:
-            print(f"gesturelab: {report.error}", file=sys.stderr)
-            items.append((report, None))
-            continue
-        humanoid, body = checking_humanoid(f, prof)
-        findings = check_gesture(g, humanoid, prof)
-        report = replace(report, findings=tuple(findings), profile_sources=prof.sources,
-                         notes=report.notes + body + tuple(unmodelled_notes(g, humanoid)))
-        items.append((report, g))
-    reports = [r for r, _ in items]
-    done = render_validated(items, args, by_path, backend)
+    for r in run.reports:
+        if r.error is not None:
+            print(f"gesturelab: {r.error}", file=sys.stderr)
+    done = render_validated(list(zip(run.reports, run.gestures, strict=True)), args,
+                            run.profiles, backend)
     _print_written(done)
-    if found.problems or any(r.verdict == "unreadable" for r in reports):
-        return EXIT_BAD_INPUT
-    return EXIT_IMPLAUSIBLE if any(t.verdict == "fail" for t in done) else EXIT_OK
+    return run.exit_code
 
 
 def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:

@@ -13,7 +13,7 @@ from .findings import Finding
 from .report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK
 from .retarget import retarget
 from .settings import profile_for
-from .validation import check_gesture, humanoid_for, read_take_report
+from .validation import humanoid_for, read_take_report, validate_gesture
 
 
 def add_retarget_arguments(p: argparse.ArgumentParser) -> None:
@@ -51,7 +51,8 @@ def run_retarget(args: argparse.Namespace) -> int:
     for a, b in result.unsatisfied:
         print(f"    could not satisfy the hand targets at {span(a, b)} (out of reach or "
               f"beyond the joint ranges)")
-    findings = check_gesture(result.gesture, avatar, profile)
+    checked = validate_gesture(result.gesture, profile, label=args.out, avatar=args.avatar)
+    findings = list(checked.findings)
     findings += [f for f in compare(snapshot(g, performer), snapshot(result.gesture, avatar),
                                     profile["limb_length"]) if f.severity == "error"]
     findings.sort(key=Finding.sort_key)

@@ -9,7 +9,6 @@ that name the file and the key.
 
 from __future__ import annotations
 
-import functools
 import math
 import os
 import tomllib
@@ -148,7 +147,7 @@ _BY_SUFFIX: tuple[tuple[str, Setting], ...] = (
     ("severity", SEVERITY),
     ("_deg_s", Setting(lo=1.0, hi=100_000.0, unit="deg/s")),
     ("_deg", Setting(lo=0.0, hi=360.0, unit="deg")),
-    ("_cm", Setting(lo=0.0, hi=200.0, unit="cm")),
+    ("_cm", Setting(lo=0.0, hi=1000.0, unit="cm")),
     ("_nm", Setting(lo=0.01, hi=10_000.0, unit="N m")),
     ("_kg", Setting(lo=1.0, hi=500.0, unit="kg")),
     ("_m", Setting(lo=0.3, hi=3.0, unit="m")),
@@ -255,11 +254,26 @@ def _line_of(text: str | None, section: str, key: str) -> int | None:
     return None
 
 
-@functools.cache
 def default_profile() -> Profile:
-    """The bundled default profile (every value checked against its setting, once)."""
+    """The bundled default profile, with the default settings of registered checks
+    whose sections it does not have; every value checked against its setting."""
+    from .checks.registry import all_checks
+
+    extra = {c.section: dict(c.defaults) for c in all_checks() if c.defaults}
+    key = repr(sorted(extra.items()))
+    if key not in _DEFAULTS:
+        _DEFAULTS[key] = _default_profile(extra)
+    return _DEFAULTS[key]
+
+
+_DEFAULTS: dict[str, Profile] = {}
+
+
+def _default_profile(extra: Mapping[str, Mapping[str, Any]]) -> Profile:
     text = _default_text()
     data = _load(text, "default profile")
+    for section, items in extra.items():
+        data.setdefault(section, dict(items))
     typed: dict[str, dict[str, Any]] = {}
     for sec, entries in data.items():
         typed[sec] = {}

@@ -72,7 +72,7 @@ def humanoid_for(profile: Profile, avatar: str | None = None) -> Humanoid:
 
 
 def check_gesture(g: Gesture, humanoid: Humanoid, profile: Profile,
-                  checks: Sequence[str] = TAKE_CHECKS, *,
+                  checks: Sequence[str] | None = None, *,
                   performer: Humanoid | None = None) -> list[Finding]:
     """Every finding of the named take-level checks on one take, worst first.
 
@@ -84,8 +84,8 @@ def check_gesture(g: Gesture, humanoid: Humanoid, profile: Profile,
             is not optional); ``limb_length`` is added when ``performer`` is given.
         performer: the performer's body, to compare the take on (``limb_length``).
     """
-    selected = [get_check(n) for n in checks]
-    if performer is not None and "limb_length" not in checks:
+    selected = list(take_checks()) if checks is None else [get_check(n) for n in checks]
+    if performer is not None and all(c.name != "limb_length" for c in selected):
         selected.append(get_check("limb_length"))
     needs = frozenset().union(*(c.needs for c in selected)) if selected else frozenset()
     ctx = TakeContext(g, humanoid, profile, performer=performer, needs=needs)
@@ -170,7 +170,8 @@ class ValidationOptions:
             one not given is the profile's ``[avatar]`` body).
         blend_grid: sample points per parameter of blend-space validation
             (None: the profile's ``[blend] grid_points``; 0: off).
-        checks: the take-level checks to run (default: every registered one).
+        checks: the take-level checks to run (None: every registered one that is
+            not optional, as registered when the run starts).
         gesture_checks: run the gesture-level checks on gestures of several takes.
     """
 
@@ -179,7 +180,7 @@ class ValidationOptions:
     performer: str | None = None
     avatar: str | None = None
     blend_grid: int | None = None
-    checks: tuple[str, ...] = TAKE_CHECKS
+    checks: tuple[str, ...] | None = None
     gesture_checks: bool = True
 
 
@@ -355,8 +356,24 @@ def with_gesture_findings(reports: Sequence[TakeReport], gestures: Sequence[Gest
     return out
 
 
+def validate_gesture(g: Gesture, profile: Profile, *, label: str, avatar: str | None = None,
+                     checks: Sequence[str] | None = None) -> TakeReport:
+    """Check a take made in memory (a blend, a retargeted take) like a take read from a file.
+
+    Args:
+        label: what the report calls it (the file it is written to, or a name).
+        avatar: a body profile to check it on (default: the settings' ``[avatar]``).
+    """
+    humanoid = humanoid_for(profile, avatar)
+    findings = check_gesture(g, humanoid, profile, checks)
+    return TakeReport(path=label, name=g.name, parameters=tuple(g.parameters.items()),
+                      frames=g.n_frames, framerate=g.framerate, duration_ms=g.duration_ms,
+                      joints=g.joints, findings=tuple(findings),
+                      notes=tuple(unmodelled_notes(g, humanoid)), profile_sources=profile.sources)
+
+
 def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",
-                  checks: Sequence[str] = TAKE_CHECKS, performer: str | None = None,
+                  checks: Sequence[str] | None = None, performer: str | None = None,
                   avatar: str | None = None) -> TakeReport:
     """Read and check one take file with given settings (see :func:`validate_take`)."""
     return validate_take(path, profile, order=order, checks=checks, performer=performer,
@@ -364,19 +381,20 @@ def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz
 
 
 def validate_take(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",
-                  checks: Sequence[str] = TAKE_CHECKS, performer: str | None = None,
+                  checks: Sequence[str] | None = None, performer: str | None = None,
                   avatar: str | None = None) -> tuple[TakeReport, Gesture | None]:
     """Read and check one take file with given settings; the report and the take.
 
     The take-level part of :func:`validate_paths` (:func:`check_take`), for a
     caller that has its settings already.
     """
-    opts = ValidationOptions(order=order, checks=tuple(checks), performer=performer,
+    opts = ValidationOptions(order=order, checks=None if checks is None else tuple(checks),
+                             performer=performer,
                              avatar=avatar)
     return check_take(TakeTask(path, profile.to_dict(), profile.sources, opts))
 
 
 __all__ = ["TAKE_CHECKS", "TakeTask", "Validation", "ValidationOptions", "check_gesture",
            "check_take", "checking_humanoid", "humanoid_for", "performer_humanoid",
-           "read_take_report", "serial_map", "unmodelled_notes", "validate_file",
+           "read_take_report", "serial_map", "unmodelled_notes", "validate_file", "validate_gesture",
            "validate_paths", "validate_take", "with_gesture_findings"]

@@ -25,7 +25,7 @@ from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from ..settings import Profile
-from ..validation import TAKE_CHECKS, check_gesture
+from ..validation import check_gesture
 from .blend import Blender
 from .space import sample_points
 
@@ -100,7 +100,7 @@ def _components(cells: set[tuple[int, ...]]) -> list[list[tuple[int, ...]]]:
 
 def validate_blend_space(blender: Blender, profile: Profile, humanoid: Humanoid, n: int,
                          take_findings: Mapping[str, Sequence[Finding]] | None = None,
-                         checks: Sequence[str] = TAKE_CHECKS) -> BlendSpaceReport:
+                         checks: Sequence[str] | None = None) -> BlendSpaceReport:
     """Sample a gesture's blend space and report the regions where blends fail.
 
     Args:

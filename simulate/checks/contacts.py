@@ -131,7 +131,10 @@ def _run_ground(ctx: TakeContext) -> list[Finding]:
 
 SELF_COLLISION = register(Check(
     name="self_collision", run=_run_self, order=45, needs=frozenset({"contacts"}),
-    summary="two segments that are not neighbours interpenetrating deeper than soft tissue"))
+    summary=("two segments that are not neighbours interpenetrating deeper than a soft-tissue "
+            "depth (touching is fine), from MuJoCo's collision detection; a limb against the "
+            "trunk or a thigh has a deeper limit than limb against limb; fingers a take does not "
+            "move are not judged")))
 GROUND = register(Check(
     name="ground", run=_run_ground, order=46, needs=frozenset({"contacts"}),
-    summary="a segment below the floor"))
+    summary=("a segment below the floor (the avatar's root is fixed)")))

@@ -51,10 +51,11 @@ def _run_blend(ctx: GestureContext) -> dict[str, list[Finding]]:
 CONSISTENCY = register(Check(
     name="consistency", run=_run_consistency, scope="gesture", order=100,
     needs=frozenset({"takes"}),
-    summary="a take whose joints, parameters, direction of motion or turning points disagree "
-            "with the gesture's other takes",
+    summary=("on a gesture's several takes: a take whose joints, parameters, direction of motion "
+            "or number of turning points disagree with the others"),
     settings={"turn_min_fraction": Setting(lo=0.0, hi=1.0)}))
 BLEND = register(Check(
     name="blend", run=_run_blend, scope="gesture", order=110, needs=frozenset({"takes"}),
-    summary="regions of a gesture's parameter space where blends fail although its takes pass",
+    summary=("on a gesture's several takes: the regions of its parameter space where blends fail "
+            "although the recorded takes pass"),
     settings={"grid_points": Setting("integer", lo=2, hi=21, off=0)}))

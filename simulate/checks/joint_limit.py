@@ -283,4 +283,8 @@ def _run(ctx: TakeContext) -> list[Finding]:
 
 CHECK = register(Check(
     name="joint_limit", run=_run, order=10,
-    summary="a joint beyond its anatomical range of motion, split the way the joint moves"))
+    summary=("a joint beyond its anatomical range of motion, split the way the joint moves: "
+            "elevation by plane and humeral rotation by elevation at the shoulder and hip "
+            "(swing-twist); flexion, off-axis bend and forearm pronation/supination at the elbow; "
+            "flexion and deviation at the wrist; the spine, neck and shoulder girdle composed "
+            "over their joints")))

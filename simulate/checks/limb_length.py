@@ -299,7 +299,9 @@ def _run(ctx: TakeContext) -> list[Finding]:
 
 CHECK = register(Check(
     name="limb_length", run=_run, order=95, needs=frozenset({"performer"}), optional=True,
-    summary="what the avatar's proportions change (with --performer/--avatar)",
+    summary=("with `--performer`/`--avatar`: what the avatar's proportions change (a hand going "
+            "into the body, contacts lost or made, the hand's path relative to the chest, the "
+            "distance between the hands, where the gesture happens)"),
     settings={"warning_severity": Setting("choice", choices=("error", "warning")),
               "path_tolerance": Setting(lo=0.0, hi=1.0, unit="stature"),
               "hands_tolerance": Setting(lo=0.0, hi=1.0, unit="stature")}))

@@ -168,10 +168,12 @@ def _run_spikes(ctx: TakeContext) -> list[Finding]:
 
 ANGULAR_VELOCITY = register(Check(
     name="angular_velocity", run=_run_speed, order=20,
-    summary="a segment swinging, or twisting about its long axis, faster than a person can",
+    summary=("a segment swinging, or twisting about its long axis, faster than a person can"),
     settings={"smoothing_frames": Setting("integer", lo=1, hi=51, unit="frames")}))
 SPIKE = register(Check(
     name="spike", run=_run_spikes, order=30,
-    summary="a sensor glitch: a joint that jumps away and comes back within a few frames",
+    summary=("a sensor glitch: a joint that jumps away and comes back within a few frames (q to -q "
+            "sign flips never count); a glitch of the twist alone, invisible in where the segment "
+            "points, only warns"),
     settings={"max_frames": Setting("integer", lo=1, hi=25, unit="frames"),
               "reversal_ratio": Setting(lo=1.0, hi=100.0)}))

@@ -57,6 +57,9 @@ class Check:
         order: position in a run: lower runs first (a check that reads another
             check's findings, like ``tracking`` reading ``spike``, comes later).
         optional: runs only when its needs are given (``performer``), never by default.
+        defaults: the default values of its section when the bundled profile
+            (``data/default_profile.toml``) has none: a check from outside the
+            package brings its settings with it.
     """
 
     name: str
@@ -68,6 +71,7 @@ class Check:
     settings: Mapping[str, Setting] = field(default_factory=dict)
     order: int = 50
     optional: bool = False
+    defaults: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
@@ -138,6 +142,13 @@ def take_checks(*, optional: bool = False) -> tuple[Check, ...]:
 def gesture_checks() -> tuple[Check, ...]:
     """The gesture-level checks in run order."""
     return tuple(c for c in all_checks() if c.scope == "gesture")
+
+
+def markdown_table() -> str:
+    """The README's table of checks, from the registry (a test keeps the README equal)."""
+    rows = ["| check | what it finds |", "|---|---|"]
+    rows += [f"| `{c.name}` | {c.summary} |" for c in all_checks()]
+    return "\n".join(rows) + "\n"
 
 
 class TakeContext:
@@ -244,5 +255,5 @@ def run_gesture_checks(ctx: GestureContext, checks: Sequence[Check] | None = Non
 
 
 __all__ = ["Check", "GestureContext", "Need", "Scope", "TakeContext", "all_checks",
-           "check_names", "gesture_checks", "get_check", "register", "run_gesture_checks",
+           "check_names", "gesture_checks", "get_check", "markdown_table", "register", "run_gesture_checks",
            "run_take_checks", "take_checks", "unregister"]

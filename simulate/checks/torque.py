@@ -84,6 +84,8 @@ def _run(ctx: TakeContext) -> list[Finding]:
 
 CHECK = register(Check(
     name="torque", run=_run, order=40, needs=frozenset({"dynamics"}),
-    summary="inverse dynamics needing more than human maximal torque",
+    summary=("inverse dynamics (what `mj_inverse` gives: gravity, fixed root, smoothed velocities "
+            "and accelerations) needing more than human maximal torque, scaled by the avatar's "
+            "mass and sex"),
     settings={"smoothing_order": Setting("integer", lo=1, hi=7),
               "female_factor": Setting(lo=0.05, hi=1.0)}))

@@ -65,7 +65,8 @@ def tracking_model(humanoid: Humanoid, joints: tuple[str, ...], limits: Mapping[
     at every physics step inside MuJoCo.
     """
     key = model_cache.key("tracking", humanoid.skeleton, dict(humanoid.build), joints,
-                          sorted(limits.items()), sorted(damping.items()), timestep)
+                          sorted(limits.items()), sorted(damping.items()), timestep,
+                          sources=(__file__,))
     if key is not None:
         cached = model_cache.load(key)
         if cached is not None:
@@ -95,10 +96,16 @@ def tracking_model(humanoid: Humanoid, joints: tuple[str, ...], limits: Mapping[
 _MODELS: dict[tuple, tuple[mujoco.MjModel, mujoco.MjData]] = {}
 
 
+def _humanoid_digest(humanoid: Humanoid) -> str:
+    """A hash of what shapes a humanoid's model: its skeleton and build arguments."""
+    return model_cache.digest(humanoid.skeleton, sorted(dict(humanoid.build).items()))
+
+
 def _cached_model(humanoid: Humanoid, joints, limits, damping, timestep
                   ) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """The tracking model (and a data to reuse) for a humanoid and joint set, built once."""
-    key = (id(humanoid.model), joints, tuple(sorted(limits.items())),
+    # Keyed on what the humanoid is, never on id(): Python reuses the ids of freed objects.
+    key = (_humanoid_digest(humanoid), joints, tuple(sorted(limits.items())),
            tuple(sorted(damping.items())), timestep)
     hit = _MODELS.get(key)
     if hit is None:
@@ -208,5 +215,6 @@ def _run(ctx: TakeContext) -> list[Finding]:
 
 CHECK = register(Check(
     name="tracking", run=_run, order=90, needs=frozenset({"tracking", "dynamics"}),
-    summary="the humanoid driven by motors no stronger than a person's falls behind the take",
+    summary=("the physics proof: the humanoid driven in forward simulation by motors no stronger "
+            "than a person's, with human-like stiffness and damping, falls behind the take"),
     settings={"steps_per_frame": Setting("integer", lo=1, hi=50)}))

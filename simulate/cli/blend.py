@@ -45,10 +45,11 @@ def run_blend(args: argparse.Namespace) -> int:
     With ``--render``: the blend is checked like a take, its findings printed,
     and the exit code is its verdict.
     """
-    from gesturelab.model.gst import format_gst, read_gst
+    from gesturelab.model.gst import format_gst
 
     from ..blend import blender
     from ..io import write_text_atomic
+    from ..readers import read_take
     from ..settings import profile_for
 
     found = discover(args.paths)
@@ -62,8 +63,7 @@ def run_blend(args: argparse.Namespace) -> int:
               *existing_files(profile.sources)]
     refuse_overwrite({"--out": args.out}, inputs)
     refuse_render_over_inputs("--render", args.render, inputs)
-    order = quaternion_order(args)
-    takes = [read_gst(f, order=order).gesture for f in found.files]
+    takes = [read_take(f, quaternion_order(args)).gesture for f in found.files]
     names = sorted({g.name for g in takes})
     if len(names) > 1:
         print(f"gesturelab blend: the takes belong to {len(names)} gestures "
@@ -87,17 +87,12 @@ def run_blend(args: argparse.Namespace) -> int:
 
 def _render_blend(args: argparse.Namespace, g, profile) -> int:
     """Check the blend like a take and render it: the verdict is the exit code."""
-    from dataclasses import replace
-
-    from ..report import EXIT_IMPLAUSIBLE, TakeReport, format_take
-    from ..validation import check_gesture, humanoid_for
+    from ..report import EXIT_IMPLAUSIBLE, format_take
+    from ..validation import validate_gesture
     from .render import render_validated
 
-    findings = check_gesture(g, humanoid_for(profile), profile)
     stem = args.out if args.out != "-" else f"{g.name}_blend.gst"
-    report = replace(TakeReport(path=stem), name=g.name, parameters=tuple(g.parameters.items()),
-                     frames=g.n_frames, framerate=g.framerate, duration_ms=g.duration_ms,
-                     joints=g.joints, findings=tuple(findings))
+    report = validate_gesture(g, profile, label=stem)
     print(format_take(report))
     where = argparse.Namespace(**{**vars(args), "out": args.render})  # --out is the take
     for t in render_validated([(report, g)], where, {stem: profile}):

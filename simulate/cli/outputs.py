@@ -41,6 +41,26 @@ def existing_files(candidates: Iterable[str | os.PathLike[str] | None]) -> list[
     return [os.fspath(c) for c in candidates if c is not None and os.path.isfile(os.fspath(c))]
 
 
+def run_inputs(paths: Iterable[str | os.PathLike[str]], *,
+               also: Iterable[str | os.PathLike[str] | None] = ()) -> list[str]:
+    """Every file a validation run over ``paths`` reads.
+
+    Args:
+        paths: take files and directories, as given to the command.
+        also: files or names the command reads besides (``--profile``, bodies);
+            those that are not files (a bundled body's name, None) are skipped.
+
+    Returns:
+        The take files found, the ``gesturelab.toml`` governing each, and ``also``.
+    """
+    from ..library import discover
+    from ..settings import find_library_profile
+
+    found = discover(paths)
+    libraries = {find_library_profile(root) for root in set(found.roots)}
+    return [*found.files, *existing_files(libraries), *existing_files(also)]
+
+
 def refuse_overwrite(outputs: Mapping[str, str | os.PathLike[str] | None],
                      inputs: Iterable[str | os.PathLike[str]]) -> None:
     """Raise when an output would replace an input, or two outputs are one file.
@@ -95,4 +115,4 @@ def refuse_render_over_inputs(flag: str, folder: str | os.PathLike[str] | None,
 
 
 __all__ = ["OutputOverInputError", "existing_files", "refuse_overwrite",
-           "refuse_render_over_inputs"]
+           "refuse_render_over_inputs", "run_inputs"]

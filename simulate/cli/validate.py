@@ -5,24 +5,11 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from dataclasses import replace
 
-from gesturelab.model.body import read_body_profile
-from gesturelab.model.gesture import Gesture
-
-from ..findings import Finding
 from ..io import write_text_atomic
 from ..library import discover
-from ..report import (
-    EXIT_BAD_INPUT,
-    TakeReport,
-    exit_code,
-    format_severity_notes,
-    format_summary,
-    format_take,
-)
-from ..settings import Profile, profile_for
-from ..validation import humanoid_for, read_take_report, validate_take
+from ..report import EXIT_BAD_INPUT, format_severity_notes, format_summary, format_take
+from ..validation import ValidationOptions, read_take_report, validate_paths
 from .arguments import (
     MAX_BLEND_GRID,
     MAX_JOBS,
@@ -32,7 +19,7 @@ from .arguments import (
     whole_number,
 )
 from .errors import guarded
-from .outputs import existing_files, refuse_overwrite, refuse_render_over_inputs
+from .outputs import refuse_overwrite, refuse_render_over_inputs, run_inputs
 
 
 def add_validate_arguments(p: argparse.ArgumentParser) -> None:
@@ -75,48 +62,25 @@ def add_info_arguments(p: argparse.ArgumentParser) -> None:
     add_xyzw(p)
 
 
-def _validate_one(args: tuple) -> tuple[TakeReport, Gesture | None]:
-    path, values, sources, order, performer, avatar = args
-    return validate_take(path, Profile.from_dict(values, sources), order=order,  # type: ignore
-                         performer=performer, avatar=avatar)
+def _process_pool_map(jobs: int):
+    """A :data:`~.validation.TaskMap` over ``jobs`` local processes (order kept)."""
+    def run(fn, tasks):
+        if jobs <= 1 or len(tasks) < 2:
+            return [fn(t) for t in tasks]
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=min(jobs, len(tasks), os.cpu_count() or 1)) as ex:
+            return list(ex.map(fn, tasks))
+    return run
 
 
-def _with_library_findings(reports: list[TakeReport], gestures: list[Gesture | None],
-                           tasks: list, profiles: dict[str, Profile], roots: tuple[str, ...],
-                           args: argparse.Namespace) -> list[TakeReport]:
-    """Reports with the gesture-level findings (``consistency``, ``blend``) added.
-
-    Takes are grouped by library root (each root has its own settings); within a
-    root, takes sharing a name are one gesture.
-    """
-    if len(tasks) < 2:
-        return reports  # one take is no gesture of several
-    by_root: dict[str, list[int]] = {}
-    for i, root in enumerate(roots):
-        by_root.setdefault(root, []).append(i)
-    extra: dict[str, list] = {}
-    for root, idx in by_root.items():
-        takes = [(tasks[i][0], gestures[i]) for i in idx if gestures[i] is not None]
-        if len({g.name for _, g in takes}) == len(takes):
-            continue  # no gesture with two takes here
-        from ..blend import library_findings
-
-        profile = profiles[root]
-        humanoid = humanoid_for(profile, args.avatar)
-        found = library_findings(takes, profile, humanoid, blend_grid=args.blend_grid,
-                                 take_findings={tasks[i][0]: list(reports[i].findings)
-                                                for i in idx})
-        for path, fs in found.items():
-            extra.setdefault(path, []).extend(fs)
-    if not extra:
-        return reports
-    out = []
-    for r in reports:
-        more = extra.get(r.path)
-        if more:
-            r = replace(r, findings=tuple(sorted(r.findings + tuple(more), key=Finding.sort_key)))
-        out.append(r)
-    return out
+def validation_options(args: argparse.Namespace) -> ValidationOptions:
+    """The validation options the flags of a command say."""
+    return ValidationOptions(order=quaternion_order(args),
+                             profile=getattr(args, "profile", None),
+                             performer=getattr(args, "performer", None),
+                             avatar=getattr(args, "avatar", None),
+                             blend_grid=getattr(args, "blend_grid", None))
 
 
 @guarded()
@@ -144,35 +108,14 @@ def run_validate(args: argparse.Namespace) -> int:
     With ``--json -`` stdout holds only the JSON; the text report (or the
     GitHub annotations) goes to stderr.
     """
-    found = discover(args.paths)
-    order = quaternion_order(args)
-    for path, why in found.problems:
-        print(f"gesturelab: {path}: {why}", file=sys.stderr)
-    for body in (args.performer, args.avatar):
-        if body is not None:
-            read_body_profile(body)  # a bad body profile is one error, before any work
-    # Settings per library root: the default, the library's gesturelab.toml, --profile.
-    profiles: dict[str, Profile] = {}
-    tasks = []
-    for f, root in zip(found.files, found.roots, strict=True):
-        if root not in profiles:
-            profiles[root] = profile_for(root, args.profile)
-        prof = profiles[root]
-        tasks.append((f, prof.to_dict(), prof.sources, order, args.performer, args.avatar))
-    inputs = [*found.files, *existing_files([args.profile, args.performer, args.avatar]),
-              *existing_files(s for p in profiles.values() for s in p.sources)]
+    inputs = run_inputs(args.paths, also=[args.profile, args.performer, args.avatar])
     refuse_overwrite({"--json": args.json, "--junit": args.junit}, inputs)
     refuse_render_over_inputs("--render", args.render, inputs)
-    if args.jobs > 1 and len(tasks) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=min(args.jobs, len(tasks), os.cpu_count() or 1)) as ex:
-            results = list(ex.map(_validate_one, tasks))
-    else:
-        results = [_validate_one(t) for t in tasks]
-    reports = [r for r, _ in results]
-    reports = _with_library_findings(reports, [g for _, g in results], tasks, profiles,
-                                     found.roots, args)
+    run = validate_paths(args.paths, validation_options(args),
+                         map_tasks=_process_pool_map(args.jobs))
+    for path, why in run.problems:
+        print(f"gesturelab: {path}: {why}", file=sys.stderr)
+    reports = list(run.reports)
     if args.format == "github" or args.json or args.junit:
         from ..output import github_annotations, to_json, to_junit
     report_to = sys.stderr if args.json == "-" else sys.stdout
@@ -189,20 +132,17 @@ def run_validate(args: argparse.Namespace) -> int:
     if args.render is not None:
         from .render import render_validated
 
-        by_path = {f: profiles[root] for f, root in zip(found.files, found.roots, strict=True)}
-        render_validated(list(zip(reports, [g for _, g in results], strict=True)), args, by_path)
-    settings = next(iter(profiles.values())).to_dict() if profiles else None
+        render_validated(list(zip(reports, run.gestures, strict=True)), args, run.profiles)
     if args.json:
-        text = to_json(reports, settings)
+        text = to_json(reports, run.settings)
         if args.json == "-":
             sys.stdout.write(text)
         else:
             write_text_atomic(args.json, text)
     if args.junit:
         write_text_atomic(args.junit, to_junit(reports))
-    if found.problems:
-        return EXIT_BAD_INPUT
-    return exit_code(reports)
+    return run.exit_code
 
 
-__all__ = ["add_info_arguments", "add_validate_arguments", "run_info", "run_validate"]
+__all__ = ["add_info_arguments", "add_validate_arguments", "run_info", "run_validate",
+           "validation_options"]

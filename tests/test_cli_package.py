@@ -117,3 +117,14 @@ def test_rts_warning_explains_itself_on_a_pseudo_terminal():
         with Flock(server.port, timing=FAST_TIMING, notify=notes.append) as flock:
             assert not flock.hardware_reset()
     assert "normal on a pseudo-terminal" in notes[0]
+
+
+def test_every_package_folder_is_in_the_distribution():
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+                 ["packages"])
+    for folder in ("model", "capture", "simulate"):
+        for init in (ROOT / folder).rglob("__init__.py"):
+            rel = init.parent.relative_to(ROOT).parts
+            assert ".".join(("gesturelab", *rel)) in listed, init

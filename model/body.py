@@ -22,6 +22,7 @@ The default profile (no file) is the H-Anim default body: 1.7504 m, 75 kg, male.
 
 from __future__ import annotations
 
+import math
 import os
 import tomllib
 from collections.abc import Mapping
@@ -29,6 +30,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 from .exceptions import ProfileError
 from .skeleton import DEFAULT_STATURE, Skeleton, default_skeleton
@@ -74,7 +76,7 @@ def _err(source: str, key: str, msg: str) -> ProfileError:
     return ProfileError(f"{source}: {key}: {msg}")
 
 
-def _number(data: Mapping, key: str, source: str, default: float | None) -> float:
+def _number(data: Mapping[str, Any], key: str, source: str, default: float | None) -> float:
     if key not in data:
         if default is None:
             raise _err(source, key, "missing (a number is required)")
@@ -82,10 +84,12 @@ def _number(data: Mapping, key: str, source: str, default: float | None) -> floa
     v = data[key]
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise _err(source, key, f"expected a number, found {v!r}")
+    if not math.isfinite(v):
+        raise _err(source, key, f"expected a finite number, found {v!r}")
     return float(v)
 
 
-def parse_body_profile(data: Mapping, source: str = "<profile>") -> BodyProfile:
+def parse_body_profile(data: Mapping[str, Any], source: str = "<profile>") -> BodyProfile:
     """A checked :class:`BodyProfile` from parsed TOML.
 
     Raises:

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -174,16 +175,17 @@ class Gesture:
 
     __hash__ = None  # type: ignore[assignment]
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[type[Gesture], tuple[object, ...]]:
         # Picklable (for parallel validation): the read-only mapping is rebuilt on load.
         return (Gesture, (self.name, dict(self.parameters), self.framerate, self.duration_ms,
                           self.joints, np.array(self.rotations)))
 
     # -- operations (each returns a new take) ------------------------------------
-    def replace(self, **changes) -> Gesture:
+    def replace(self, **changes: Any) -> Gesture:
         """A copy with some fields changed (checked again)."""
-        fields = dict(name=self.name, parameters=self.parameters, framerate=self.framerate,
-                      duration_ms=self.duration_ms, joints=self.joints, rotations=self.rotations)
+        fields: dict[str, Any] = dict(name=self.name, parameters=self.parameters,
+                                      framerate=self.framerate, duration_ms=self.duration_ms,
+                                      joints=self.joints, rotations=self.rotations)
         fields.update(changes)
         return Gesture(**fields)
 

@@ -21,7 +21,7 @@ import numpy as np
 from .exceptions import GstFormatError, InvalidGestureError, UnknownJointError
 from .files import write_text_atomic
 from .gesture import Gesture, expected_frame_range
-from .skeleton import canonical_joint_name, default_skeleton
+from .skeleton import Skeleton, canonical_joint_name, default_skeleton
 
 QuaternionOrder = Literal["wxyz", "xyzw"]
 
@@ -99,16 +99,16 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
         try:
             text = raw.decode("utf-8")
         except UnicodeDecodeError as e:
-            line = raw[: e.start].count(b"\n") + 1
-            raise GstFormatError(path, line, f"expected UTF-8 text, found byte 0x{raw[e.start]:02x}"
+            bad_line = raw[: e.start].count(b"\n") + 1
+            raise GstFormatError(path, bad_line, f"expected UTF-8 text, found byte 0x{raw[e.start]:02x}"
                                  ) from None
     else:
         text = data
     if text.startswith("\ufeff"):
         text = text[1:]
     if "\x00" in text:
-        line = text[: text.index("\x00")].count("\n") + 1
-        raise GstFormatError(path, line, "expected text, found a NUL byte")
+        nul_line = text[: text.index("\x00")].count("\n") + 1
+        raise GstFormatError(path, nul_line, "expected text, found a NUL byte")
 
     # Meaningful lines: (lineno, stripped text), comments and blanks dropped.
     content: list[tuple[int, str]] = []
@@ -179,7 +179,7 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     col_of: dict[str, int] = {}  # primary name -> column (order of frame 1)
     frame_lines: list[int] = []
     tokens: list[str] = []  # 4 per joint line, in file order
-    slots: list[int] = []  # frame * J + column of each joint line
+    slots: list[tuple[int, int]] = []  # (frame, column) of each joint line
     token_lines: list[int] = []  # line of each joint line
     current: dict[str, int] = {}  # primary name -> line, for the open frame
     n_joints = 0
@@ -250,7 +250,7 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
             col = col_of.get(canon, -1)
             if col < 0:  # not in frame 1: reported with the frame's other differences
                 close_frame()
-        slots.append((len(frame_lines) - 1, col))  # type: ignore[arg-type]
+        slots.append((len(frame_lines) - 1, col))
         token_lines.append(ln)
         tokens.extend(toks[1:])
     if fast is None:
@@ -294,7 +294,7 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     return GstFile(g, path, normalized, np.array(frame_lines, dtype=int), tuple(warnings))
 
 
-def _convert(tokens: list[str], slots: list, token_lines: list[int], nf: int,
+def _convert(tokens: list[str], slots: list[tuple[int, int]], token_lines: list[int], nf: int,
              written: dict[str, str], joint_set: tuple[str, ...], path: str
              ) -> tuple[np.ndarray, np.ndarray]:
     """Turn the joint lines' number tokens into rotations (F, J, 4) and their lines (F, J)."""
@@ -315,7 +315,9 @@ def _convert(tokens: list[str], slots: list, token_lines: list[int], nf: int,
     return rot, line_grid
 
 
-def _regular_frames(data: list[tuple[int, str]], skeleton):
+def _regular_frames(data: list[tuple[int, str]], skeleton: Skeleton
+                    ) -> tuple[tuple[str, ...], dict[str, str], np.ndarray, np.ndarray,
+                               list[int]] | None:
     """Fast path for the common file: every frame lists the joints in frame 1's order.
 
     Returns None whenever the file is anything else (the general loop then

@@ -20,17 +20,18 @@ carry de Leva inertias, the others inertias of their shape.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import mujoco
 import numpy as np
+import numpy.typing as npt
 
 from . import model_cache
 from . import quaternion as quat
-from .anthropometry import Sex, limb_inertia, segment_mass_fractions
-from .skeleton import DEFAULT_STATURE, UNMODELLED_HANIM_JOINTS, Skeleton, default_skeleton
+from .anthropometry import LimbInertia, Sex, limb_inertia, segment_mass_fractions
+from .skeleton import DEFAULT_STATURE, UNMODELLED_HANIM_JOINTS, Skeleton, default_skeleton, vec3
 
 #: Rotation taking H-Anim axes (Y up) into MuJoCo's world (Z up): +90 deg about X.
 WORLD_FROM_HANIM = np.array([np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0])
@@ -76,27 +77,28 @@ def segment_geoms(skeleton: Skeleton, segment: str) -> list[GeomSpec]:
     kids = skeleton.children(j.name)
     base = segment[2:] if _side(segment) else segment
 
-    def rel(p) -> np.ndarray:
-        return np.asarray(p, dtype=float) - c
+    def rel(p: npt.ArrayLike) -> np.ndarray:
+        out: np.ndarray = np.asarray(p, dtype=float) - c
+        return out
 
     def end() -> np.ndarray:
         if segment in skeleton.end_sites:
             return rel(skeleton.end_sites[segment])
         return rel(kids[0].center)
 
-    def capsule(r: float, a=None, b=None) -> GeomSpec:
-        a = np.zeros(3) if a is None else a
-        b = end() if b is None else b
-        return GeomSpec("capsule", (r * k,), fromto=tuple(float(v) for v in (*a, *b)))
+    def capsule(r: float, a: npt.ArrayLike | None = None,
+                b: npt.ArrayLike | None = None) -> GeomSpec:
+        a_ = np.zeros(3) if a is None else np.asarray(a, float)
+        b_ = end() if b is None else np.asarray(b, float)
+        return GeomSpec("capsule", (r * k,), fromto=tuple(float(v) for v in (*a_, *b_)))
 
-    def ellipsoid(centre, semi) -> GeomSpec:
-        return GeomSpec("ellipsoid", tuple(float(s * k) for s in semi),
-                        tuple(float(v) for v in centre))
+    def ellipsoid(centre: Iterable[float], semi: Iterable[float]) -> GeomSpec:
+        return GeomSpec("ellipsoid", tuple(float(s * k) for s in semi), vec3(centre))
 
-    def box(lo, hi) -> GeomSpec:
-        lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-        return GeomSpec("box", tuple(float(v) for v in 0.5 * np.abs(hi - lo)),
-                        tuple(float(v) for v in 0.5 * (lo + hi)))
+    def box(lo: npt.ArrayLike, hi: npt.ArrayLike) -> GeomSpec:
+        lo_, hi_ = np.asarray(lo, float), np.asarray(hi, float)
+        return GeomSpec("box", tuple(float(v) for v in 0.5 * np.abs(hi_ - lo_)),
+                        vec3(0.5 * (lo_ + hi_)))
 
     if base in ("upperarm", "forearm", "thigh", "calf", "clavicle", "scapula", "c4", "c2"):
         return [capsule(_RADIUS[base])]
@@ -126,7 +128,7 @@ def segment_geoms(skeleton: Skeleton, segment: str) -> list[GeomSpec]:
             tip = knuckles
         mid = 0.5 * tip
         return [GeomSpec("box", (0.013 * k, float(abs(tip[1]) / 2 + 0.005 * k), 0.043 * k),
-                         tuple(float(v) for v in mid))]
+                         vec3(mid))]
     if "phalanx" in base or "metacarpal" in base or base == "metatarsal":
         if "carpal" in base:  # fingers and thumb (metacarpal_N, carpal_*_phalanx_N)
             r = _RADIUS["thumb"] if base.endswith("_1") else _RADIUS["finger"]
@@ -157,7 +159,7 @@ def _exclusions(skeleton: Skeleton) -> set[tuple[str, str]]:
     and every pair within one hand (fingers touch each other all the time).
     """
     segs = skeleton.segments
-    parent_seg = {}
+    parent_seg: dict[str, str | None] = {}
     for jt in skeleton.joints:
         p = skeleton.parent(jt.name)
         parent_seg[jt.segment] = None if p is None else p.segment
@@ -166,8 +168,8 @@ def _exclusions(skeleton: Skeleton) -> set[tuple[str, str]]:
         """Each ancestor segment (and ``s`` itself) with its distance from ``s``."""
         out = {s: 0}
         k = 0
-        while parent_seg[s] is not None:
-            s = parent_seg[s]
+        while (up := parent_seg[s]) is not None:
+            s = up
             k += 1
             out[s] = k
         return out
@@ -212,13 +214,15 @@ class Humanoid:
     spec: mujoco.MjSpec | None = field(repr=False)
     model: mujoco.MjModel = field(repr=False)
     joints: tuple[str, ...] = ()
-    build: Mapping = field(default_factory=dict, repr=False, compare=False)
+    build: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     def get_spec(self) -> mujoco.MjSpec:
         """The MjSpec of this humanoid (built again when the model came from the cache)."""
         if self.spec is not None:
             return self.spec
-        return build_humanoid(self.skeleton, **self.build, cache=False).spec  # type: ignore
+        spec = build_humanoid(self.skeleton, **self.build, cache=False).spec
+        assert spec is not None  # a humanoid built without the cache keeps its spec
+        return spec
 
     @property
     def segments(self) -> tuple[str, ...]:
@@ -246,7 +250,7 @@ class Humanoid:
         bid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, segment)
         if bid < 0:
             raise KeyError(f"the humanoid has no segment {segment!r}")
-        return bid
+        return int(bid)
 
     def unmodelled(self, joints: Sequence[str]) -> tuple[str, ...]:
         """Those of ``joints`` that this humanoid has no joint for."""
@@ -284,7 +288,7 @@ class Humanoid:
 
     def to_xml(self) -> str:
         """The model as MJCF text (loads with ``mujoco.MjModel.from_xml_string``)."""
-        return self.get_spec().to_xml()
+        return str(self.get_spec().to_xml())
 
 
 def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MASS,
@@ -396,7 +400,8 @@ def build_humanoid(skeleton: Skeleton | None = None, *, mass: float = DEFAULT_MA
     return Humanoid(sk, float(mass), sex, spec, model, tuple(joints), build)
 
 
-def _set_limb_inertia(body, sk: Skeleton, segment: str, m: float, li) -> None:
+def _set_limb_inertia(body: mujoco.MjsBody, sk: Skeleton, segment: str, m: float,
+                      li: LimbInertia) -> None:
     """de Leva COM and principal inertias, long axis along the bone."""
     j = sk.joint_of_segment(segment)
     kids = sk.children(j.name)

@@ -30,7 +30,8 @@ def as_quaternions(q: npt.ArrayLike) -> np.ndarray:
 def normalize(q: npt.ArrayLike) -> np.ndarray:
     """Scale quaternions (..., 4) to unit norm."""
     arr = as_quaternions(q)
-    return arr / np.linalg.norm(arr, axis=-1, keepdims=True)
+    out: np.ndarray = arr / np.linalg.norm(arr, axis=-1, keepdims=True)
+    return out
 
 
 def conjugate(q: npt.ArrayLike) -> np.ndarray:
@@ -102,7 +103,8 @@ def rotation_vector(q: npt.ArrayLike) -> np.ndarray:
 def angle(q: npt.ArrayLike) -> np.ndarray:
     """Rotation angle [rad] in [0, pi] of quaternions (..., 4)."""
     q = as_quaternions(q)
-    return 2.0 * np.arctan2(np.linalg.norm(q[..., 1:], axis=-1), np.abs(q[..., 0]))
+    out: np.ndarray = 2.0 * np.arctan2(np.linalg.norm(q[..., 1:], axis=-1), np.abs(q[..., 0]))
+    return out
 
 
 def angle_between(a: npt.ArrayLike, b: npt.ArrayLike) -> np.ndarray:

@@ -28,7 +28,7 @@ Where the source data is missing, values are derived and marked so:
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
@@ -61,8 +61,18 @@ class Joint:
     center: tuple[float, float, float]
 
 
-def _j(name, alias, parent, segment, loa, center) -> Joint:
-    return Joint(name, alias, parent, segment, loa, tuple(float(c) for c in center))
+Vec3 = tuple[float, float, float]
+
+
+def vec3(v: Iterable[float]) -> Vec3:
+    """Three numbers as a point or offset [m] (x, y, z in H-Anim axes)."""
+    x, y, z = (float(c) for c in v)
+    return (x, y, z)
+
+
+def _j(name: str, alias: str | None, parent: str | None, segment: str, loa: int,
+       center: Iterable[float]) -> Joint:
+    return Joint(name, alias, parent, segment, loa, vec3(center))
 
 
 _AXIAL: list[Joint] = [
@@ -140,10 +150,10 @@ _SKULL_TIP = (0.0050, 1.7504, 0.0055)
 _LEFT_MIDDLE_TIP = (0.2080, 0.6731, -0.0491)
 
 
-def _mirror(v, about_from, about_to):
-    """Mirror the offset v - about_from in x and add it to about_to."""
-    d = np.subtract(v, about_from) * np.array([-1.0, 1.0, 1.0])
-    return tuple(np.add(about_to, d))
+def _mirror(v: Iterable[float], about_from: Iterable[float], about_to: Iterable[float]) -> Vec3:
+    """Mirror the offset v - about_from in x and add it to about_to [m]."""
+    d = np.subtract(tuple(v), tuple(about_from)) * np.array([-1.0, 1.0, 1.0])
+    return vec3(np.add(tuple(about_to), d))
 
 
 def _side_joints(s: str) -> tuple[list[Joint], dict[str, tuple[float, float, float]]]:
@@ -214,7 +224,7 @@ def _default_table() -> tuple[tuple[Joint, ...], dict[str, tuple[float, float, f
         joints += side
         sites.update(side_sites)
     # Topological order: a joint after its parent (stable, as listed).
-    return tuple(joints), {k: tuple(float(x) for x in v) for k, v in sites.items()}
+    return tuple(joints), {k: vec3(v) for k, v in sites.items()}
 
 
 @dataclass(frozen=True)
@@ -360,11 +370,11 @@ class Skeleton:
         j = self.joint(name)
         # Hands: the middle fingertip; otherwise follow first children to a leaf.
         if j.segment.endswith("_hand"):
-            return tuple(self.end_sites[j.segment])
+            return vec3(self.end_sites[j.segment])
         while True:
             kids = self.children(j.name)
             if not kids:
-                return tuple(self.end_sites.get(j.segment, j.center))
+                return vec3(self.end_sites.get(j.segment, j.center))
             j = kids[0]
 
     def scaled(self, stature: float | None = None,
@@ -402,13 +412,13 @@ class Skeleton:
             parent = self._index[j.parent]
             off = (c - np.array(parent.center) * s) * factors.get(seg_of[parent.name], 1.0)
             new_center[j.name] = new_center[parent.name] + off
-        joints = tuple(replace(j, center=tuple(float(v) for v in new_center[j.name]))
+        joints = tuple(replace(j, center=vec3(new_center[j.name]))
                        for j in self.joints)
-        sites = {}
+        sites: dict[str, Vec3] = {}
         for seg, p in self.end_sites.items():
             j = self.joint_of_segment(seg)
             off = (np.array(p) - np.array(j.center)) * s * factors.get(seg, 1.0)
-            sites[seg] = tuple(float(v) for v in new_center[j.name] + off)
+            sites[seg] = vec3(new_center[j.name] + off)
         new_stature = self.stature * s
         top = sites.get("skull")
         if top is not None:

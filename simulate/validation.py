@@ -325,8 +325,6 @@ def with_gesture_findings(reports: Sequence[TakeReport], gestures: Sequence[Gest
     Takes are grouped by library root (each root has its own settings); within a
     root, takes sharing a name are one gesture. Gestures of one take give nothing.
     """
-    from .blend.space import group_by_gesture
-
     extra: dict[str, list[Finding]] = {}
     by_root: dict[str, list[int]] = {}
     for i, root in enumerate(roots):
@@ -334,7 +332,9 @@ def with_gesture_findings(reports: Sequence[TakeReport], gestures: Sequence[Gest
     for root, idx in by_root.items():
         taken = [(reports[i].path, gestures[i]) for i in idx if gestures[i] is not None]
         if len({g.name for _, g in taken}) == len(taken):
-            continue  # no gesture with two takes here
+            continue  # no gesture with two takes here (and no blending code loaded)
+        from .blend.space import group_by_gesture
+
         profile = profiles[root]
         grid = (int(profile["blend"]["grid_points"]) if options.blend_grid is None
                 else int(options.blend_grid))

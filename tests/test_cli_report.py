@@ -49,3 +49,12 @@ def test_blend_render_prints_the_findings_not_just_the_verdict(tmp_path, capsys,
     text = capsys.readouterr().out
     assert code == 1, text
     assert "FAIL" in text and "self_collision" in text and "(fail)" in text
+
+
+def test_github_annotations_carry_the_settings_notice(tmp_path, capsys):
+    lib = tmp_path / "lib"
+    shutil.copytree(GESTURES / "b_25", lib / "b_25")
+    (lib / "gesturelab.toml").write_text('[joint_limit]\nseverity = "warning"\n')
+    assert validate_main([str(lib / "b_25"), "--format", "github", "--blend-grid", "0"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith('::notice title=gesturelab settings::[joint_limit] severity = "warning"')

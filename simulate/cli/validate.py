@@ -120,6 +120,9 @@ def run_validate(args: argparse.Namespace) -> int:
         from ..output import github_annotations, to_json, to_junit
     report_to = sys.stderr if args.json == "-" else sys.stdout
     if args.format == "github":
+        for line in format_severity_notes(reports):  # a workflow notice: visible in the run
+            text = line.removeprefix("note: ").replace("%", "%25")
+            report_to.write(f"::notice title=gesturelab settings::{text}\n")
         report_to.write(github_annotations(reports))
     else:
         for r in reports:

@@ -80,3 +80,12 @@ def test_model_profile_still_means_a_body_with_a_deprecation_message(tmp_path, c
     assert capsys.readouterr().err == ""
     assert main(["model", "--xml", str(out), "--body", "long_limbs", "--profile",
                  "long_limbs"]) == 2
+
+
+def test_blend_grid_flag_and_setting_share_one_range():
+    from gesturelab.simulate.checks.registry import get_check
+    from gesturelab.simulate.cli.arguments import MAX_BLEND_GRID, blend_grid
+
+    setting = get_check("blend").settings["grid_points"]
+    assert (setting.lo, setting.hi, setting.off) == (2, MAX_BLEND_GRID, 0)
+    assert blend_grid("0") == 0 and blend_grid(str(MAX_BLEND_GRID)) == MAX_BLEND_GRID

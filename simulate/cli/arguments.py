@@ -32,9 +32,10 @@ MAX_CALIBRATE_SECONDS = 60.0
 MAX_FRAME_INDEX = 1_000_000
 #: Parallel processes (``--jobs``); more than the machine has are not started anyway.
 MAX_JOBS = 256
-#: Blend grid points per parameter (``--blend-grid``): 11 is every 0.1 of a 0-1
-#: range; the grid has points**parameters blends, each checked like a take.
-MAX_BLEND_GRID = 11
+#: Blend grid points per parameter (``--blend-grid``), as the ``[blend] grid_points``
+#: setting allows (2-21: every 0.05 of a 0-1 range; the grid has points**parameters
+#: blends, each checked like a take).
+MAX_BLEND_GRID = 21
 #: Baud rates of the Flock of Birds (DIP switches 1-3, flock-of-birds.md).
 FLOCK_BAUD_RATES = (2400, 4800, 9600, 19200, 38400, 57600, 115200)
 

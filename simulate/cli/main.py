@@ -13,6 +13,7 @@ import argparse
 import importlib
 import sys
 from collections.abc import Callable, Sequence
+from typing import Any
 
 from ..report import EXIT_BAD_INPUT
 from .errors import run_guarded
@@ -25,79 +26,29 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def _add_validate(p: argparse.ArgumentParser) -> None:
-    from .validate import add_validate_arguments
-
-    add_validate_arguments(p)
-
-
-def _add_info(p: argparse.ArgumentParser) -> None:
-    from .validate import add_info_arguments
-
-    add_info_arguments(p)
-
-
-def _add_model(p: argparse.ArgumentParser) -> None:
-    from .model import add_model_arguments
-
-    add_model_arguments(p)
-
-
-def _add_retarget(p: argparse.ArgumentParser) -> None:
-    from .retarget import add_retarget_arguments
-
-    add_retarget_arguments(p)
-
-
-def _add_render(p: argparse.ArgumentParser) -> None:
-    from .render import add_render_arguments
-
-    add_render_arguments(p)
-
-
-def _add_blend(p: argparse.ArgumentParser) -> None:
-    from .blend import add_blend_arguments
-
-    add_blend_arguments(p)
-
-
-def _add_convert(p: argparse.ArgumentParser) -> None:
-    from .convert import add_convert_arguments
-
-    add_convert_arguments(p)
-
-
-def _add_capture(p: argparse.ArgumentParser) -> None:
-    from .capture import add_capture_arguments
-
-    add_capture_arguments(p)
-
-
-def _add_cache(p: argparse.ArgumentParser) -> None:
-    from .cache import add_cache_arguments
-
-    add_cache_arguments(p)
-
-
-#: Every subcommand: name -> (one-line help, adds its arguments, "module:function" that runs it).
-_COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], str]] = {
-    "validate": ("check takes (.gst, .bvh) for human plausibility", _add_validate,
-                 "validate:run_validate"),
-    "info": ("describe takes (.gst, .bvh): name, parameters, frames, joints", _add_info,
-             "validate:run_info"),
-    "model": ("export the MuJoCo humanoid as MJCF", _add_model, "model:run_model"),
-    "retarget": ("make a performer's take fit an avatar of other proportions (inverse "
-                 "kinematics)", _add_retarget, "retarget:run_retarget"),
-    "render": ("render takes to mp4 previews with their findings", _add_render,
-               "render:run_render"),
-    "blend": ("make a new take anywhere in a gesture's parameter space by interpolating its "
-              "takes", _add_blend, "blend:run_blend"),
+#: Every subcommand: name -> (one-line help, "module:function" that adds its arguments,
+#: "module:function" that runs it), modules of this package. A new command is one
+#: module with those two functions and one entry here.
+_COMMANDS: dict[str, tuple[str, str, str]] = {
+    "validate": ("check takes (.gst, .bvh) for human plausibility",
+        "validate:add_validate_arguments", "validate:run_validate"),
+    "info": ("describe takes (.gst, .bvh): name, parameters, frames, joints",
+        "validate:add_info_arguments", "validate:run_info"),
+    "model": ("export the MuJoCo humanoid as MJCF",
+        "model:add_model_arguments", "model:run_model"),
+    "retarget": ("make a performer's take fit an avatar of other proportions (inverse kinematics)",
+        "retarget:add_retarget_arguments", "retarget:run_retarget"),
+    "render": ("render takes to mp4 previews with their findings",
+        "render:add_render_arguments", "render:run_render"),
+    "blend": ("make a new take anywhere in a gesture's parameter space by interpolating its takes",
+        "blend:add_blend_arguments", "blend:run_blend"),
     "convert": ("convert BVH motion capture to a .gst take, or a take to BVH (by the file "
-                "extensions)", _add_convert, "convert:run_convert"),
+                "extensions)",
+        "convert:add_convert_arguments", "convert:run_convert"),
     "capture": ("record takes from a Flock of Birds, process raw logs, run the emulator",
-                _add_capture, "capture:run_capture"),
-    "cache": ("the compiled-model cache: where it is, how big, clear it", _add_cache,
-              "cache:run_cache"),
+        "capture:add_capture_arguments", "capture:run_capture"),
+    "cache": ("the compiled-model cache: where it is, how big, clear it",
+        "cache:add_cache_arguments", "cache:run_cache"),
 }
 
 
@@ -116,13 +67,19 @@ def get_argument_parser(only: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, (text, adder, _run) in _COMMANDS.items():
         if only is None or only == name:
-            adder(sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + "."))
+            _function(adder)(sub.add_parser(name, help=text,
+                                            description=text[0].upper() + text[1:] + "."))
     return parser
 
 
+def _function(where: str) -> Callable[..., Any]:
+    """``module:function`` of this package, imported only when the command is used."""
+    module, function = where.split(":")
+    return getattr(importlib.import_module(f"{__package__}.{module}"), function)  # type: ignore[no-any-return]
+
+
 def _runner(name: str) -> Callable[[argparse.Namespace], int]:
-    module, function = _COMMANDS[name][2].split(":")
-    return getattr(importlib.import_module(f"{__package__}.{module}"), function)
+    return _function(_COMMANDS[name][2])
 
 
 def main(argv: Sequence[str] | None = None) -> int:

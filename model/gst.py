@@ -23,7 +23,7 @@ from .exceptions import GstFormatError, InvalidGestureError, UnknownJointError
 from .files import write_text_atomic
 from .gesture import (MAX_DURATION_MS, MAX_FRAMERATE_HZ, MAX_PARAMETERS, MIN_FRAMERATE_HZ,
                       Gesture, expected_frame_range)
-from .skeleton import canonical_joint_name, default_skeleton
+from .skeleton import Skeleton, canonical_joint_name, default_skeleton
 
 QuaternionOrder = Literal["wxyz", "xyzw"]
 
@@ -117,8 +117,8 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
         try:
             text = raw.decode("utf-8")
         except UnicodeDecodeError as e:
-            line = raw[: e.start].count(b"\n") + 1
-            raise GstFormatError(path, line, f"expected UTF-8 text, found byte 0x{raw[e.start]:02x}"
+            bad_line = raw[: e.start].count(b"\n") + 1
+            raise GstFormatError(path, bad_line, f"expected UTF-8 text, found byte 0x{raw[e.start]:02x}"
                                  ) from None
     else:
         text = data
@@ -127,8 +127,8 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
         text = text[1:]
         skipped = 3 if raw is not None else 0
     if "\x00" in text:
-        line = text[: text.index("\x00")].count("\n") + 1
-        raise GstFormatError(path, line, "expected text, found a NUL byte")
+        nul_line = text[: text.index("\x00")].count("\n") + 1
+        raise GstFormatError(path, nul_line, "expected text, found a NUL byte")
 
     # Meaningful lines (comments and blanks dropped), read one at a time: the
     # header's few here, the key frames in one go below.
@@ -197,7 +197,7 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     col_of: dict[str, int] = {}  # primary name -> column (order of frame 1)
     frame_lines: list[int] = []
     tokens: list[str] = []  # 4 per joint line, in file order
-    slots: list[int] = []  # frame * J + column of each joint line
+    slots: list[tuple[int, int]] = []  # (frame, column) of each joint line
     token_lines: list[int] = []  # line of each joint line
     current: dict[str, int] = {}  # primary name -> line, for the open frame
     n_joints = 0
@@ -272,7 +272,7 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
             col = col_of.get(canon, -1)
             if col < 0:  # not in frame 1: reported with the frame's other differences
                 close_frame()
-        slots.append((len(frame_lines) - 1, col))  # type: ignore[arg-type]
+        slots.append((len(frame_lines) - 1, col))
         token_lines.append(ln)
         tokens.extend(toks[1:])
     if fast is None:
@@ -316,7 +316,7 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     return GstFile(g, path, normalized, np.array(frame_lines, dtype=int), tuple(warnings))
 
 
-def _convert(tokens: list[str], slots: list, token_lines: list[int], nf: int,
+def _convert(tokens: list[str], slots: list[tuple[int, int]], token_lines: list[int], nf: int,
              written: dict[str, str], joint_set: tuple[str, ...], path: str
              ) -> tuple[np.ndarray, np.ndarray]:
     """Turn the joint lines' number tokens into rotations (F, J, 4) and their lines (F, J)."""
@@ -337,7 +337,9 @@ def _convert(tokens: list[str], slots: list, token_lines: list[int], nf: int,
     return rot, line_grid
 
 
-def _regular_body(raw: bytes, start: int, first_line: int, skeleton):
+def _regular_body(raw: bytes, start: int, first_line: int, skeleton: Skeleton
+                  ) -> tuple[tuple[str, ...], dict[str, str], np.ndarray, np.ndarray,
+                             list[int]] | None:
     """Fast path for the common file: every frame lists the joints of frame 1 in its order.
 
     ``raw[start:]`` is the file from the first frame's ``*`` to the end,

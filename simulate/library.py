@@ -16,9 +16,6 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-#: File endings that `validate` reads (BVH clips are imported on the fly).
-TAKE_SUFFIXES = (".gst", ".bvh")
-
 
 @dataclass(frozen=True)
 class Discovered:
@@ -43,9 +40,12 @@ def _why(e: OSError) -> str:
     return e.strerror or type(e).__name__
 
 
-def search_directory(root: str, suffixes: tuple[str, ...] = TAKE_SUFFIXES
+def search_directory(root: str, suffixes: tuple[str, ...]
                      ) -> tuple[list[str], list[tuple[str, str]]]:
     """Take files under ``root`` (sorted), and what under it cannot be read.
+
+    Args:
+        suffixes: the file endings that count (lower case, with the dot).
 
     Symbolic links to folders are followed, breadth first (a folder is found by
     its shortest path); a folder already searched (by any path: a link loop,
@@ -95,12 +95,17 @@ def search_directory(root: str, suffixes: tuple[str, ...] = TAKE_SUFFIXES
 
 
 def discover(paths: Iterable[str | os.PathLike[str]],
-             suffixes: tuple[str, ...] = TAKE_SUFFIXES) -> Discovered:
+             suffixes: tuple[str, ...] | None = None) -> Discovered:
     """Expand files and directories (recursively) into take files.
 
     A file given by name is taken whatever its ending; inside directories only
-    files ending in ``suffixes`` count. Duplicates are dropped.
+    files ending in ``suffixes`` count (default: every ending there is a
+    reader for, :func:`.readers.take_suffixes`). Duplicates are dropped.
     """
+    if suffixes is None:
+        from .readers import take_suffixes
+
+        suffixes = take_suffixes()
     files: list[str] = []
     roots: list[str] = []
     problems: list[tuple[str, str]] = []

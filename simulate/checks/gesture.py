@@ -57,5 +57,7 @@ CONSISTENCY = register(Check(
 BLEND = register(Check(
     name="blend", run=_run_blend, scope="gesture", order=110, needs=frozenset({"takes"}),
     summary=("on a gesture's several takes: the regions of its parameter space where blends fail "
-            "although the recorded takes pass"),
+            "although the recorded takes pass; reported on the gesture's first take, at that "
+            "take's frames of the same moment (the worst blend's frames mapped through the time "
+            "alignment; the blend's own frames are in the message)"),
     settings={"grid_points": Setting("integer", lo=2, hi=21, off=0)}))

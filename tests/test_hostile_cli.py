@@ -99,7 +99,8 @@ def _raw_log(folder: Path, g) -> bytes:
     with EmulatorServer(FlockEmulator(perf, autoconfig_busy_s=0.02)) as server:
         with Flock(server.port, timing=FAST_TIMING) as flock:
             rec = record_raw(flock, layout, folder / "seed.raw",
-                             setup=FlockSetup(formats_for(len(layout.sensors)), rate_hz=50.0), seconds=0.4,
+                             setup=FlockSetup(formats_for(len(layout.sensors)), rate_hz=50.0),
+                             seconds=0.4,
                              calibrate_seconds=0.3)
     return Path(rec.raw_path).read_bytes()
 

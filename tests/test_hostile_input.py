@@ -72,9 +72,9 @@ def test_an_overflowing_take_is_that_takes_error_and_the_junit_report_is_written
 
 
 def _clip(frame_time="0.02", frames=2, children=1):
-    joints = "".join(f"  JOINT j{i}\n  {{\n    OFFSET {1 + i % 3} 1 0\n    CHANNELS 3 Zrotation "
-                     f"Xrotation Yrotation\n    End Site\n    {{\n      OFFSET 0 1 0\n    }}\n  }}\n"
-                     for i in range(children))
+    joints = "".join(f"  JOINT j{i}\n  {{\n    OFFSET {1 + i % 3} 1 0\n    CHANNELS 3 "
+                     f"Zrotation Xrotation Yrotation\n    End Site\n    {{\n      OFFSET 0 1 "
+                     f"0\n    }}\n  }}\n" for i in range(children))
     row = " ".join(["0"] * (6 + 3 * children))
     return ("HIERARCHY\nROOT hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition "
             "Zposition Zrotation Xrotation Yrotation\n" + joints + "}\nMOTION\n"

@@ -170,8 +170,9 @@ def main(argv: list[str]) -> int:
         print(f"  memory slope: {m_slope:.0f} bytes per frame; per-frame ratio {m_ratio:.2f}; "
               f"log-log exponent {m_exp:.2f}")
         big = rows[-1]
-        print(f"  {big[0]:,} frames: {big[2]:.0f} s CPU (target 60 s), {big[3] / 1e9:.2f} GB "
-              f"(target 2 GB)")
+        if big[0] >= 1_000_000:
+            print(f"  {big[0]:,} frames: {big[2]:.0f} s CPU (target 60 s), {big[3] / 1e9:.2f} GB "
+                  f"(target 2 GB)")
 
         print("BVH importer against joints (H-Anim rig plus helper joints, 50 frames):")
         brows = []

@@ -6,6 +6,13 @@ checks need: per frame the kinematics, the inverse dynamics (recursive
 Newton-Euler: the torques ``mj_inverse`` gives on the fixed-root humanoid with
 no contacts, so that the floor and self-contact add no forces to them) and one
 ``mj_collision`` on the same data.
+
+Memory and time are linear in frames with small constants: frames are played
+in chunks (:data:`CHUNK_FRAMES`), so arrays of the whole body's size (nq, nv)
+exist for one chunk at a time; what is kept per frame is each joint's torque
+magnitude, the take's own joints' torque vectors and the contacts as arrays.
+Segments the take does not move have the same contacts in every frame: those
+are detected once (:func:`_collision_models`).
 """
 
 from __future__ import annotations

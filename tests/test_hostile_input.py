@@ -372,3 +372,26 @@ def test_a_clip_whose_performer_cannot_be_measured_is_that_takes_error(tmp_path,
     cases = ET.parse(junit).getroot()
     assert [c.find("error") is not None for c in cases] == [True, False]
     assert "not a plausible body" in capsys.readouterr().err
+
+
+def test_bvh_motion_is_read_in_a_few_bytes_per_byte_and_as_the_general_path_reads_it():
+    """The motion section was a Python string per number: 11 bytes of memory per byte."""
+    rng = np.random.default_rng(7)
+    head = _clip(children=18).split("MOTION")[0]
+    rows = rng.normal(scale=40.0, size=(3000, 6 + 3 * 18))
+    motion = "\n".join(" ".join(f"{v:.4f}" for v in r) for r in rows)
+    text = f"{head}MOTION\nFrames: 3000\nFrame Time: 0.0083333\n{motion}\n"
+    data = text.encode()
+    tracemalloc.start()
+    try:
+        clip = parse_bvh(data, "big.bvh")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 8 * len(data), f"{peak / len(data):.1f} bytes per byte of the file"
+    np.testing.assert_array_equal(clip.motion, np.round(rows, 4))
+    # A form feed (whitespace to str.split, not a plain number byte): the general path.
+    odd = motion.replace(" ", " \x0c", 50)
+    general = parse_bvh(f"{head}MOTION\nFrames: 3000\nFrame Time: 0.0083333\n{odd}\n", "big.bvh")
+    np.testing.assert_array_equal(general.motion, clip.motion)
+    assert general.motion_line == clip.motion_line

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -341,6 +342,15 @@ def _motion(lines: list[str], start: int, n_channels: int, path: str
     if declared * frame_time > MAX_DURATION_MS / 1000.0:
         raise BvhFormatError(path, frames_line, f"expected at most {MAX_DURATION_MS / 1000:.0f} s "
                              f"(24 h) of motion, found {declared} frames of {frame_time:g} s")
+    fast = _numeric_rows(lines, i + 1, n_channels)
+    if fast is not None:
+        data, first_line = fast
+        if declared != data.shape[0]:
+            raise BvhFormatError(path, frames_line, f"expected {declared} frames as declared, "
+                                 f"found {data.shape[0]} frame lines")
+        if first_line is None:
+            raise BvhFormatError(path, frames_line, "expected at least 1 frame, found 0")
+        return frame_time, data, first_line
     data_lines: list[int] = []
     rows: list[list[str]] = []
     for k in range(i + 1, len(lines)):
@@ -369,6 +379,56 @@ def _motion(lines: list[str], start: int, n_channels: int, path: str
                     raise BvhFormatError(path, data_lines[r], f"expected a finite number for "
                                          f"channel {c + 1} of frame {r}, found {tok!r}")
     return frame_time, data, data_lines[0]
+
+
+# Bytes of a motion section of plain numbers (anything else: the general path says what).
+_NOT_NUMBER_BYTE = np.ones(256, dtype=bool)
+_NOT_NUMBER_BYTE[list(b"0123456789+-.eE \t\n")] = False
+_SPACE_BYTE = np.zeros(256, dtype=bool)
+_SPACE_BYTE[list(b" \t\n")] = True
+
+
+def _numeric_rows(lines: list[str], start: int, n_channels: int
+                  ) -> tuple[np.ndarray, int | None] | None:
+    """The motion lines from ``lines[start]`` on, parsed in one pass with numpy.
+
+    A real clip's motion section is most of the file: parsed from its bytes,
+    it needs a few bytes of memory per byte, not a Python string per number.
+    Returns (shape (frames, n_channels), the 1-based line of the first frame
+    or None when there is none), or None when any line is not ``n_channels``
+    plain finite numbers: the general path then names the line and the token.
+    """
+    try:
+        raw = "\n".join(lines[start:]).encode("ascii")
+    except UnicodeEncodeError:
+        return None
+    b = np.frombuffer(raw, dtype=np.uint8)
+    if b.size == 0 or np.any(_NOT_NUMBER_BYTE[b]):
+        return None
+    space = _SPACE_BYTE[b]
+    token_start = np.empty(b.size, dtype=bool)  # a byte that starts a number
+    token_start[0] = not space[0]
+    np.greater(space[:-1], space[1:], out=token_start[1:])
+    del space
+    at = np.flatnonzero(token_start)
+    del token_start
+    line_starts = np.concatenate([[0], np.flatnonzero(b == 10) + 1])
+    per_line = np.bincount(np.searchsorted(line_starts, at, side="right") - 1,
+                           minlength=line_starts.size)
+    del at
+    frames = np.flatnonzero(per_line)
+    if np.any(per_line[frames] != n_channels):
+        return None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            values = np.fromstring(raw, dtype=np.float64, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+    if values.size != frames.size * n_channels or not np.all(np.isfinite(values)):
+        return None
+    first = start + int(frames[0]) + 1 if frames.size else None
+    return values.reshape(frames.size, n_channels), first
 
 
 def _decode(data: bytes) -> str:

@@ -103,8 +103,13 @@ def _number(data: Mapping[str, Any], key: str, source: str, default: float | Non
     v = data[key]
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise _err(source, key, f"expected a number, found {v!r}")
-    if not math.isfinite(v):
-        raise _err(source, key, f"expected a finite number, found {v!r}")
+    try:
+        finite = math.isfinite(v)
+    except OverflowError:  # an integer of hundreds of digits
+        finite = False
+    if not finite:
+        shown = f"{v!r}" if isinstance(v, float) else f"an integer of {len(str(v))} digits"
+        raise _err(source, key, f"expected a finite number, found {shown}")
     return float(v)
 
 
@@ -220,8 +225,8 @@ def read_body_profile(path: str | os.PathLike[str]) -> BodyProfile:
         source = p
     try:
         data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ProfileError(f"{source}: not valid TOML: {e}") from None
+    except ValueError as e:  # TOMLDecodeError, or an integer beyond Python's digit limit
+        raise ProfileError(f"{source}: not valid TOML: {str(e)[:200]}") from None
     return parse_body_profile(data, source)
 
 

@@ -32,8 +32,8 @@ def _default_text() -> str:
 def _load(text: str, source: str) -> dict[str, Any]:
     try:
         data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ProfileError(f"{source}: not valid TOML: {e}") from None
+    except ValueError as e:  # TOMLDecodeError, or an integer beyond Python's digit limit
+        raise ProfileError(f"{source}: not valid TOML: {str(e)[:200]}") from None
     for k, v in data.items():
         if not isinstance(v, dict):
             raise ProfileError(f"{source}: expected a [section] for {k!r}, found a value")
@@ -198,8 +198,21 @@ def _check_settings() -> dict[str, dict[str, Setting]]:
     return out
 
 
-def _number_ok(v: float, st: Setting) -> bool:
+def _number_ok(value: float, st: Setting) -> bool:
+    try:
+        v = float(value)
+    except OverflowError:  # an integer of hundreds of digits: out of every range
+        return False
     return math.isfinite(v) and (st.lo <= v <= st.hi or (st.off is not None and v == st.off))
+
+
+def _shown(value: Any) -> str:
+    """``repr(value)``, cut short (a TOML integer may have thousands of digits)."""
+    try:
+        text = repr(value)
+    except ValueError:  # beyond Python's digit limit for int -> str
+        return "an integer of thousands of digits"
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def checked_value(section: str, key: str, default: Any, value: Any) -> Any:
@@ -210,7 +223,7 @@ def checked_value(section: str, key: str, default: Any, value: Any) -> Any:
             says what was expected and what was found.
     """
     st = setting_for(section, key, default)
-    found = f"found {value!r}"
+    found = f"found {_shown(value)}"
     if st.kind == "flag":
         if not isinstance(value, bool):
             raise ValueError(f"expected true or false, {found}")
@@ -223,7 +236,7 @@ def checked_value(section: str, key: str, default: Any, value: Any) -> Any:
         if not isinstance(value, list) or len(value) != len(default) or not all(
                 isinstance(v, int | float) and not isinstance(v, bool) for v in value):
             raise ValueError(f"expected a list of {len(default)} numbers, {found}")
-        if not all(_number_ok(float(v), st) for v in value):
+        if not all(_number_ok(v, st) for v in value):
             raise ValueError(f"expected {len(default)} numbers from {st.lo:g} to {st.hi:g}"
                              f"{' ' + st.unit if st.unit else ''}, {found}")
         return [float(v) for v in value]
@@ -232,10 +245,10 @@ def checked_value(section: str, key: str, default: Any, value: Any) -> Any:
     if st.kind == "integer":
         if isinstance(value, float) and not value.is_integer():
             raise ValueError(f"expected {st.describe()}, {found}")
-        if not _number_ok(float(value), st) or (st.odd and int(value) % 2 == 0):
+        if not _number_ok(value, st) or (st.odd and int(value) % 2 == 0):
             raise ValueError(f"expected {st.describe()}, {found}")
         return int(value)
-    if not _number_ok(float(value), st):
+    if not _number_ok(value, st):
         raise ValueError(f"expected {st.describe()}, {found}")
     return float(value)
 

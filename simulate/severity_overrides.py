@@ -45,7 +45,7 @@ def _downgrades(sources: tuple[str, ...]) -> tuple[Downgrade, ...]:
             continue
         try:
             data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        except (OSError, ValueError):  # TOMLDecodeError, bad UTF-8, a huge integer
             continue  # the settings reader has already said what is wrong with it
         for section, entries in data.items():
             if not isinstance(entries, dict):

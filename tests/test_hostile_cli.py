@@ -219,6 +219,7 @@ def test_hostile_bodies(seeds, tmp_path):
     files, good, _ = seeds
 
     @EXAMPLES
+    @hypothesis.example(data=files["body"].replace(b"1.62", b"9" * 400))
     @given(data=mutated(files["body"]))
     def check(data):
         body = _write(tmp_path, "body.toml", data)
@@ -242,6 +243,7 @@ def test_hostile_profiles(seeds, tmp_path):
     files, good, _ = seeds
 
     @EXAMPLES
+    @hypothesis.example(data=files["profile"].replace(b"15.0", b"9" * 400))  # OverflowError
     @given(data=mutated(files["profile"]))
     def check(data):
         prof = _write(tmp_path, "gesturelab.toml", data)

@@ -395,3 +395,24 @@ def test_bvh_motion_is_read_in_a_few_bytes_per_byte_and_as_the_general_path_read
     general = parse_bvh(f"{head}MOTION\nFrames: 3000\nFrame Time: 0.0083333\n{odd}\n", "big.bvh")
     np.testing.assert_array_equal(general.motion, clip.motion)
     assert general.motion_line == clip.motion_line
+
+
+@pytest.mark.parametrize("value", ["9" * 400, "9" * 5000, "-" + "9" * 400])
+def test_a_setting_of_hundreds_of_digits_is_a_one_line_error(tmp_path, capsys, value):
+    """Found by the hostile-input test: an OverflowError (internal error) before."""
+    prof = tmp_path / "p.toml"
+    prof.write_text(f"[joint_limit]\nmargin_deg = {value}\n")
+    assert _exit_code(["validate", str(WAVE), "--profile", str(prof)]) == 2
+    err = capsys.readouterr().err
+    assert "internal error" not in err and "Traceback" not in err
+    # 5000 digits are beyond what Python's TOML reader converts: the file is not valid TOML.
+    assert ("margin_deg" in err or "not valid TOML" in err) and err.count("\n") == 1
+
+
+def test_a_body_measure_of_hundreds_of_digits_is_a_one_line_error(tmp_path, capsys):
+    body = tmp_path / "b.toml"
+    body.write_text(f'stature = {"9" * 400}\nmass = 58.0\nsex = "female"\n')
+    assert _exit_code(["model", "--xml", str(tmp_path / "m.xml"), "--body", str(body)]) == 2
+    err = capsys.readouterr().err
+    assert "stature: expected a finite number, found an integer of 400 digits" in err
+    assert "internal error" not in err

@@ -147,6 +147,62 @@ class RawLogWriter:
             self.sync()
 
 
+#: Header numbers a person's recording can have: (lowest, highest) [their units].
+HEADER_NUMBERS = {"rate_hz": (1.0, 1000.0), "position_scale_in": (1.0, 1000.0),
+                  "calibrate_seconds": (0.0, 3600.0), "seconds": (0.0, 24 * 3600.0),
+                  "baud": (300.0, 1e7)}
+
+
+def check_header(header: Mapping[str, Any], path: str) -> None:
+    """Refuse a raw log header that processing could not use (line 2 of the log).
+
+    ``birds`` must map bird addresses (1-30) to a known record ``format`` and
+    a ``size`` in bytes (1-64); the numbers processing reads (rate, position
+    scale, calibration time...) are finite and in a range a recording has;
+    ``sensors`` is a list of names, ``name`` a string, ``parameters`` names to numbers.
+
+    Raises:
+        RawLogError: what is wrong, naming the key.
+    """
+    from .protocol import DataFormat
+
+    def bad(what: str) -> RawLogError:
+        return RawLogError(path, 2, f"header: {what}")
+
+    birds = header.get("birds")
+    if not isinstance(birds, dict) or not birds:
+        raise bad("expected 'birds' mapping bird addresses to their record format and size")
+    for address, spec in birds.items():
+        if not (address.isdigit() and 1 <= int(address) <= 30):
+            raise bad(f"birds: expected bird addresses 1-30, found {address[:20]!r}")
+        if (not isinstance(spec, dict) or spec.get("format") not in DataFormat.__members__
+                or isinstance(spec.get("size"), bool) or not isinstance(spec.get("size"), int)
+                or not 1 <= spec["size"] <= 64):
+            raise bad(f"birds.{address}: expected a 'format' (one of "
+                      f"{', '.join(DataFormat.__members__)}) and a 'size' of 1-64 bytes, found "
+                      f"{str(spec)[:60]}")
+    for key, (lo, hi) in HEADER_NUMBERS.items():
+        if key not in header:
+            continue
+        v = header[key]
+        try:
+            ok = not isinstance(v, bool) and isinstance(v, int | float) and lo <= v <= hi
+        except OverflowError:
+            ok = False
+        if not ok:
+            raise bad(f"{key}: expected a number of {lo:g}-{hi:g}, found {str(v)[:40]!r}")
+    sensors = header.get("sensors")
+    if sensors is not None and not (isinstance(sensors, list)
+                                    and all(isinstance(x, str) for x in sensors)):
+        raise bad(f"sensors: expected a list of sensor names, found {str(sensors)[:60]}")
+    if "name" in header and not isinstance(header["name"], str):
+        raise bad(f"name: expected a string, found {str(header['name'])[:40]!r}")
+    params = header.get("parameters")
+    if params is not None and not (isinstance(params, dict) and all(
+            isinstance(v, int | float) and not isinstance(v, bool) for v in params.values())):
+        raise bad(f"parameters: expected names and numbers, found {str(params)[:60]}")
+
+
 def read_raw_log(path: str | os.PathLike[str]) -> RawLog:
     """Read a raw log written by :class:`RawLogWriter`.
 
@@ -195,9 +251,10 @@ def read_raw_log(path: str | os.PathLike[str]) -> RawLog:
             raise RawLogError(p, n, f"malformed line ({e}): {line[:60]!r}") from None
     if header is None:
         raise RawLogError(p, 2, "expected the header line 'H {...}'")
-    if int(header.get("version", 0)) != VERSION:
+    if header.get("version") != VERSION:
         raise RawLogError(p, 2, f"expected raw log version {VERSION}, found "
-                          f"{header.get('version')!r}")
+                          f"{str(header.get('version'))[:40]!r}")
+    check_header(header, p)
     arr = np.asarray(arrivals, dtype=np.float64)
     addr = np.asarray(addresses, dtype=np.int64)
     arr.setflags(write=False)

@@ -416,3 +416,21 @@ def test_a_body_measure_of_hundreds_of_digits_is_a_one_line_error(tmp_path, caps
     err = capsys.readouterr().err
     assert "stature: expected a finite number, found an integer of 400 digits" in err
     assert "internal error" not in err
+
+
+@pytest.mark.parametrize("edit", [
+    (b'"birds"', b'"1e308birds"'),  # found by the hostile-input test: KeyError 'birds'
+    (b'"format": "QUATERNION"', b'"format": "NOPE"'),
+    (b'"size": 9', b'"size": "9"'),
+    (b'"rate_hz": 50.0', b'"rate_hz": 1e308'),
+])
+def test_a_raw_log_header_processing_cannot_use_is_a_one_line_error(tmp_path, capsys, edit):
+    from test_hostile_cli import _raw_log, _seed_take
+
+    raw = tmp_path / "t.raw"
+    good = _raw_log(tmp_path, _seed_take())
+    assert edit[0] in good
+    raw.write_bytes(good.replace(*edit))
+    assert _exit_code(["capture", "process", str(raw), "--out", str(tmp_path / "t.gst")]) == 2
+    err = capsys.readouterr().err
+    assert "internal error" not in err and f"{raw}:2: header: " in err

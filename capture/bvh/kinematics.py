@@ -95,20 +95,59 @@ def local_offsets(clip: BvhClip, frames: Sequence[int] | np.ndarray | None = Non
     return out
 
 
+def placement_joints(clip: BvhClip) -> frozenset[int]:
+    """Joints whose translation from their parent places the body, not a bone.
+
+    Where a performer stands is not part of the skeleton, so no length of the
+    body may depend on it (issue #11: a ``Hips`` OFFSET of 4.5 m in Bandai
+    Namco clips recorded away from the capture volume's origin). A joint's
+    translation is placement when
+
+    - it is the ROOT (its OFFSET is a position in the world);
+    - its position channels vary over the clip (root motion: CMU ``hip``,
+      Bandai ``Hips``);
+    - it is the ROOT's only child and has position channels: a floor-level
+      dummy root carrying the body at its child (Bandai ``joint_Root`` >
+      ``Hips``), placement even in a clip that never moves.
+
+    Every other joint's OFFSET (with constant position channels replacing it)
+    is a bone of the skeleton.
+
+    Returns:
+        Indices of the placement joints.
+    """
+    out = {0}
+    kids = [j for j, joint in enumerate(clip.joints) if joint.parent == 0]
+    for j, joint in enumerate(clip.joints):
+        cols = [joint.first_channel + k for k, ch in enumerate(joint.channels)
+                if ch.endswith("position")]
+        if not cols:
+            continue
+        if kids == [j]:
+            out.add(j)
+            continue
+        block = clip.motion[:, cols]
+        if np.any(np.ptp(block, axis=0) > 1e-9 * max(1.0, float(np.abs(block).max()))):
+            out.add(j)
+    return frozenset(out)
+
+
 def zero_offsets(clip: BvhClip) -> np.ndarray:
-    """The skeleton's offsets (joints, 3): the shape of the rest pose.
+    """The skeleton's offsets (joints, 3): the shape of the rest pose, bones only.
 
     A position channel that is constant over the clip replaces its OFFSET
-    component (Bandai Namco files give every joint such channels); one that
-    varies is root motion, not skeleton, and the OFFSET is kept.
+    component (Bandai Namco files give every joint such channels). The
+    translation of a placement joint (:func:`placement_joints`: the ROOT, root
+    motion, a dummy root's child) is where the body stands, not a bone: it is
+    zero here, so bone lengths, the tree's branches and everything measured
+    from them never depend on where the performer stands.
     """
     out = np.array([j.offset for j in clip.joints], dtype=np.float64)
     for j, joint in enumerate(clip.joints):
         for k, ch in enumerate(joint.channels):
             if ch.endswith("position"):
-                col = clip.motion[:, joint.first_channel + k]
-                if np.ptp(col) <= 1e-9 * max(1.0, float(np.abs(col).max())):
-                    out[j, "XYZ".index(ch[0])] = col[0]
+                out[j, "XYZ".index(ch[0])] = clip.motion[0, joint.first_channel + k]
+    out[list(placement_joints(clip))] = 0.0
     return out
 
 

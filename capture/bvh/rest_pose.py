@@ -38,7 +38,7 @@ from gesturelab.model import quaternion as quat
 from gesturelab.model.skeleton import default_skeleton
 
 from .kinematics import global_pose
-from .mapping import BodyMap
+from .mapping import BodyMap, SegmentSource
 from .reader import BvhClip
 from .topology import Tree, build_tree
 
@@ -197,57 +197,6 @@ def hinge_twist(child_dirs: np.ndarray, bone: np.ndarray, flexes_toward: np.ndar
     return quat.from_axis_angle(b, angle)
 
 
-#: The hinge axis is read from the joint's rotations in frames bent at least this
-#: much [deg] beyond the clip's straightest frame ...
-HINGE_AXIS_MIN_DEG = 25.0
-#: ... in at least this many frames ...
-HINGE_AXIS_MIN_FRAMES = 3
-#: ... whose rotation axes agree within this median angle [deg] (a hinge rig);
-#: otherwise the hinge plane is fitted from the bone directions.
-HINGE_AXIS_SPREAD_DEG = 10.0
-
-
-def hinge_axis(rel: np.ndarray, child_bone: np.ndarray, bone: np.ndarray
-               ) -> np.ndarray | None:
-    """The hinge axis of a limb's middle joint, from the joint rotations alone.
-
-    Real rigs (CMU, Bandai Namco) drive the elbow and knee as a hinge about a
-    fixed axis of the parent segment. The rotation from the clip's straightest
-    frame ``s`` to any frame ``t``, ``rel(t) * conj(rel(s))``, is then a
-    rotation about that axis by the flexion gained; its axis is read from the
-    frames clearly bent beyond ``s`` (at least :data:`HINGE_AXIS_MIN_DEG`), so
-    a straight or nearly straight elbow never decides it.
-
-    Args:
-        rel: shape (frames, 4), the child joint's frame in the limb joint's
-            frame (``conj(G_limb) * G_child``, BVH local axes).
-        child_bone: unit (3,), the child's bone in its own local frame.
-        bone: unit (3,), the limb's bone in its own local frame.
-
-    Returns:
-        Unit axis (3,) in the limb joint's local frame, oriented so that a
-        positive rotation about it flexes; None when the clip does not bend
-        the joint clearly or the rotations do not share one axis.
-    """
-    dirs = quat.rotate(rel, child_bone)
-    s = int(np.argmax(dirs @ bone))
-    d = quat.multiply(rel, quat.conjugate(rel[s])[None])
-    rv = quat.rotation_vector(d)
-    ang = np.linalg.norm(rv, axis=1)
-    big = ang > np.radians(HINGE_AXIS_MIN_DEG)
-    if int(big.sum()) < HINGE_AXIS_MIN_FRAMES:
-        return None
-    axes = rv[big] / ang[big, None]
-    m = axes.mean(axis=0)
-    if np.linalg.norm(m) < 1e-6:
-        return None
-    m /= np.linalg.norm(m)
-    spread = np.degrees(np.arccos(np.clip(axes @ m, -1.0, 1.0)))
-    if float(np.median(spread)) > HINGE_AXIS_SPREAD_DEG:
-        return None
-    return m
-
-
 def axis_twist(axis: np.ndarray, bone: np.ndarray, flexes_toward: np.ndarray
                ) -> np.ndarray | None:
     """The twist about a limb bone putting a measured hinge axis where H-Anim has it.
@@ -274,18 +223,90 @@ def axis_twist(axis: np.ndarray, bone: np.ndarray, flexes_toward: np.ndarray
     return quat.from_axis_angle(b, angle)
 
 
+#: A frame counts toward the hinge when the child bone is this far from its rest [deg] ...
+BONE_HINGE_MIN_DEG = 20.0
+#: ... and the per-frame plane normals agree within this median angle [deg].
+BONE_HINGE_SPREAD_DEG = 20.0
+
+
+def bone_hinge_axis(child_dirs: np.ndarray, rest_dir: np.ndarray) -> np.ndarray | None:
+    """The hinge axis of a limb's middle joint, from the child bone's directions alone.
+
+    In each frame the child bone (forearm, shin) and its rest direction (the
+    rig's zero) span the flexion plane; its normal ``rest x d`` is the hinge
+    axis, exactly for a hinge whose rest bone lies across the axis, within the
+    carrying angle otherwise (about 10-15 deg at the elbow, hanim.md 3.1). The
+    normals are averaged, weighted by the sine of the bend (frames near the
+    rest say nothing), over the frames bent at least
+    :data:`BONE_HINGE_MIN_DEG`; they must agree within
+    :data:`BONE_HINGE_SPREAD_DEG` (median), else the joint does not move as a
+    hinge in this clip and None is returned. Twist about either bone (forearm
+    pronation stored in the elbow joint, humeral rotation) changes no bone
+    direction, so it cannot move this estimate.
+
+    Args:
+        child_dirs: shape (frames, 3), unit child bone directions in the limb
+            joint's local frame (BVH axes).
+        rest_dir: unit (3,), the child bone's direction there at the rig's zero.
+
+    Returns:
+        Unit axis (3,) in the limb joint's local frame, oriented so that a
+        positive rotation about it bends the joint away from its rest; or None.
+    """
+    r = np.asarray(rest_dir, float) / np.linalg.norm(rest_dir)
+    n = np.cross(r, child_dirs)
+    sin = np.linalg.norm(n, axis=1)
+    bent = sin > np.sin(np.radians(BONE_HINGE_MIN_DEG))
+    bent &= child_dirs @ r < np.cos(np.radians(BONE_HINGE_MIN_DEG))
+    if not bent.any():
+        return None
+    m = n[bent].sum(axis=0)
+    if np.linalg.norm(m) < 1e-9:
+        return None
+    m /= np.linalg.norm(m)
+    units = n[bent] / sin[bent, None]
+    spread = np.degrees(np.arccos(np.clip(units @ m, -1.0, 1.0)))
+    if float(np.median(spread)) > BONE_HINGE_SPREAD_DEG:
+        return None
+    return m
+
+
 def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
                tree: Tree | None = None, fit_frames: np.ndarray | None = None
                ) -> RestAlignment:
     """Find the reference pose and the per-segment constants ``O_s``.
 
-    Limb segments are placed in the reference hierarchically: each is the
-    smallest rotation *relative to its parent limb segment* that reproduces
-    its bone (so the elbow and wrist carry no twist in the reference). With
-    ``fit_frames``, the upper arm's and thigh's twist is then set from the
-    motion: the forearm (shin) moves in a plane, the hinge plane of the elbow
-    (knee), which is put where H-Anim has it (flexion toward +Z for the elbow,
-    -Z for the knee) when the clip shows it clearly.
+    **Which estimate, and why** (issue #11: rigs whose bones do not lie where
+    the anatomical axes do):
+
+    - *Limb segments next to the trunk* (upper arm, thigh) take their bone
+      direction from the reference pose: the smallest rotation from the
+      H-Anim default bone to the reference bone. Their twist about the bone
+      is then set from the hinge of the joint below (elbow, knee), put where
+      H-Anim has it (flexion toward +Z for the elbow, -Z for the knee). The
+      hinge axis is read from the *bone directions* alone (:func:`bone_hinge_axis`):
+      the mean normal of the plane through the child bone's rest direction
+      (the rig's zero) and its direction in each frame, weighted by how far
+      the joint is bent. Rotation axes would not do: rigs store forearm
+      pronation in the elbow joint (Bandai Namco ``LowerArm`` turns about
+      the forearm's own axis after flexing, up to 80 deg), which tilts the
+      rotation axis but never the bone, and a single bent frame already
+      fixes the plane, however little the clip moves the joint. Only when
+      the joint is never bent clearly, the plane the child bone moves in
+      (:func:`hinge_twist`) is tried. Bone directions are what optical
+      capture measures best; the twist about a bone is what soft tissue
+      corrupts most (Cutti et al. 2005, Leardini et al. 2005), so it is read
+      from the hinge, never from the reference pose, whenever the clip shows
+      the hinge.
+    - *Limb segments below another limb segment* (forearm, hand, shin, foot,
+      toes) are placed relative to their parent at the *rig's zero*: with
+      every rotation channel zero the child's local frame is its parent's,
+      and that relative pose is the smallest rotation between the H-Anim
+      default bones (no twist). The rig's zero relates forearm, hand and foot
+      the way its builder did, the same in every clip of a rig; the first
+      frame of a clip is whatever the performer did then (a forearm turned
+      45 deg at frame 0 read as neutral made every later wrist flexion a
+      deviation: Bandai Namco ``bye_normal``, issue #11).
 
     Args:
         clip: the clip.
@@ -314,14 +335,15 @@ def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
     else:
         reference = f"frame {first_frame}"
         pose = global_pose(clip, [first_frame])
-        pos, ori = pose.positions[0], pose.orientations[0]
+        pos = pose.positions[0]
+        ori = pose.orientations[0]
         left = _left_vector(body, pos)
     if np.linalg.norm(left - np.dot(left, up) * up) < 1e-9:
         left = np.cross(up, [0.0, 0.0, 1.0]) if abs(up[2]) < 0.9 else np.array([1.0, 0, 0])
     a_r = body_frame(up, left)
     fit_ori = None
     if fit_frames is not None and len(fit_frames):
-        fit_ori = global_pose(clip, fit_frames).orientations
+        fit_ori = global_pose(clip, np.asarray(fit_frames)).orientations
     sk = default_skeleton(2)
     index = {s.hanim: k for k, s in enumerate(body.sources)}
     w_ref: dict[str, np.ndarray] = {}
@@ -329,8 +351,16 @@ def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
     for k, s in enumerate(body.sources):
         parent = next((a for a in reversed(sk.chain(s.hanim)[:-1]) if a in index), None)
         w_parent = w_ref[parent] if parent is not None else quat.IDENTITY
-        w_r = quat.IDENTITY
         bone = s.bone_local(tree) if s.kind == "limb" else None
+        parent_src = body.sources[index[parent]] if parent is not None else None
+        if s.kind == "limb" and parent_src is not None and parent_src.kind == "limb":
+            o = _rig_zero_offset(s, tree, offsets[index[parent]])
+            w_r = quat.multiply(w_parent, quat.multiply(
+                quat.conjugate(offsets[index[parent]]), o))
+            w_ref[s.hanim] = w_r
+            offsets[k] = o
+            continue
+        w_r = quat.IDENTITY
         if s.kind == "limb" and bone is None:
             w_r = w_parent  # no bone to place (a zero-length hand): neutral to its parent
         if bone is not None and s.hanim_bone is not None:
@@ -340,21 +370,50 @@ def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
         o = quat.multiply(quat.multiply(quat.conjugate(ori[s.joint]), quat.conjugate(a_r)), w_r)
         base = s.hanim[2:] if s.hanim[:2] in ("l_", "r_") else ""
         if fit_ori is not None and base in _HINGES and bone is not None:
-            child = body.source(f"{s.hanim[:2]}{_HINGES[base][0]}")
-            cbone = child.bone_local(tree) if child is not None else None
-            if cbone is not None:
-                rel = quat.multiply(quat.conjugate(fit_ori[:, s.joint]), fit_ori[:, child.joint])
-                hb = np.array(s.hanim_bone)
-                axis = hinge_axis(rel, cbone, bone)
-                t = None
-                if axis is not None:
-                    t = axis_twist(quat.rotate(quat.conjugate(o), axis), hb, _HINGES[base][1])
-                if t is None:
-                    dirs = quat.rotate(quat.conjugate(o), quat.rotate(rel, cbone))
-                    t = hinge_twist(dirs, hb, _HINGES[base][1])
-                if t is not None:
-                    o = quat.multiply(o, t)
-                    w_r = quat.multiply(w_r, t)
+            t = _hinge_fit(s, body, tree, fit_ori, o)
+            if t is not None:
+                o = quat.multiply(o, t)
+                w_r = quat.multiply(w_r, t)
         w_ref[s.hanim] = w_r
         offsets[k] = o
     return RestAlignment(reference, a_r, offsets)
+
+
+def _rig_zero_offset(s: SegmentSource, tree: Tree, parent_offset: np.ndarray) -> np.ndarray:
+    """``O_s`` of a limb segment below a limb segment, from the rig's zero.
+
+    At the rig's zero the child's local frame is its parent's: the H-Anim
+    relative rotation there is ``conj(O_p) * O_s``, set to the smallest
+    rotation taking the child's H-Anim default bone to the rig's child bone
+    seen in the parent's H-Anim frame (the identity when the child has no bone).
+    """
+    bone = s.bone_local(tree)
+    if bone is None or s.hanim_bone is None:
+        return parent_offset.copy()
+    seen = quat.rotate(quat.conjugate(parent_offset), bone)
+    return quat.multiply(parent_offset, smallest_rotation(np.array(s.hanim_bone), seen))
+
+
+def _hinge_fit(s: SegmentSource, body: BodyMap, tree: Tree, fit_ori: np.ndarray,
+               o: np.ndarray) -> np.ndarray | None:
+    """The twist about the limb bone putting the joint below's hinge where H-Anim has it.
+
+    See :func:`align_rest` for the estimates, in the order tried.
+    """
+    base = s.hanim[2:]
+    child = body.source(f"{s.hanim[:2]}{_HINGES[base][0]}")
+    bone = s.bone_local(tree)
+    cbone = child.bone_local(tree) if child is not None else None
+    if cbone is None or bone is None:
+        return None
+    rel = quat.multiply(quat.conjugate(fit_ori[:, s.joint]), fit_ori[:, child.joint])
+    hb = np.array(s.hanim_bone)
+    flex_to = _HINGES[base][1]
+    dirs_local = quat.rotate(rel, cbone)
+    axis = bone_hinge_axis(dirs_local, cbone)
+    if axis is not None:
+        t = axis_twist(quat.rotate(quat.conjugate(o), axis), hb, flex_to)
+        if t is not None:
+            return t
+    dirs = quat.rotate(quat.conjugate(o), dirs_local)
+    return hinge_twist(dirs, hb, flex_to)

@@ -55,6 +55,9 @@ class Measure:
         positive_limit: limit for positive values [deg], shape (frames,) or ().
         negative_limit: limit for negative values [deg], shape (frames,) or ().
         context: per-frame text for a pose-dependent limit, or None.
+        unreliable: shape (frames,) bool, the frames where this measure cannot
+            be judged from the pose (a finding there is a warning), or None.
+        unreliable_why: why, said in those findings.
     """
 
     where: str
@@ -64,6 +67,8 @@ class Measure:
     positive_limit: np.ndarray | float
     negative_limit: np.ndarray | float = 0.0
     context: tuple[str, ...] | None = None
+    unreliable: np.ndarray | None = None
+    unreliable_why: str = ""
 
 
 def _deg(x: np.ndarray) -> np.ndarray:
@@ -107,23 +112,39 @@ def _ball(joint: str, q: np.ndarray, s: Mapping, kind: str) -> list[Measure]:
         elev_lim = np.interp(plane, planes, lims, period=360.0)
         er = ir = np.full_like(elevation, float(s["hip_rotation_deg"]))
     tctx = tuple(f"at {e:.0f} deg elevation" for e in elevation)
+    pole = None
+    if kind == "shoulder":
+        # Overhead the plane of elevation is undefined, and the swing-twist
+        # twist (plane + axial rotation, hanim.md 3.3) with it: the same arm
+        # reached by flexion or by abduction reads twists up to 180 deg apart
+        # (Codman's paradox). Humeral rotation there cannot be judged.
+        pole = elevation >= overhead_elevation(s)
     return [
         Measure(joint, "elevated", None, elevation, elev_lim + m, context=ctx),
         Measure(joint, "externally rotated", "internally rotated", external, er + m, ir + m,
-                context=tctx),
+                context=tctx, unreliable=pole,
+                unreliable_why="overhead, where humeral rotation is undefined"),
     ]
+
+
+def overhead_elevation(s: Mapping) -> float:
+    """The elevation [deg] above which the arm points overhead: every plane is reachable.
+
+    ``shoulder_overhead_deg`` lowered by the margin, like every limit widened by it.
+    """
+    return float(s["shoulder_overhead_deg"]) - float(s["margin_deg"])
 
 
 def shoulder_elevation_limit(plane: np.ndarray, elevation: np.ndarray,
                              s: Mapping) -> np.ndarray:
     """The shoulder's elevation limit [deg] in each plane of elevation [deg].
 
-    Overhead (elevation at least ``shoulder_overhead_deg``) every plane meets
+    Overhead (elevation at least :func:`overhead_elevation`) every plane meets
     and every direction is reachable: the limit is the table's largest.
     """
     lim = np.interp(plane, s["shoulder_plane_deg"], s["shoulder_elevation_deg"], period=360.0)
     top = float(max(s["shoulder_elevation_deg"]))
-    return np.where(np.asarray(elevation) >= float(s["shoulder_overhead_deg"]), top, lim)
+    return np.where(np.asarray(elevation) >= overhead_elevation(s), top, lim)
 
 
 def _hinge(joint: str, q: np.ndarray, axis_index: int, flex_sign: float, flex: float,
@@ -266,11 +287,16 @@ def check_joint_limits(g: Gesture, settings: Mapping) -> list[Finding]:
         directions = [(ms.positive, ms.values, ms.positive_limit)]
         if ms.negative is not None:
             directions.append((ms.negative, -ms.values, ms.negative_limit))
+        judged = [(severity, None, "")]
+        if ms.unreliable is not None and ms.unreliable.any():
+            judged = [(severity, ~ms.unreliable, ""),
+                      ("warning", ms.unreliable, f"; too unreliable to judge: {ms.unreliable_why}")]
         for word, values, limit in directions:
-            def message(worst, lim, a, b, w, word=word, ms=ms):
-                ctx = f" {ms.context[w]}" if ms.context is not None else ""
-                return (f"{ms.where} {word} {worst:.0f} deg at {span(a, b)} (limit "
-                        f"{lim - margin:.0f} deg{ctx}, +{margin:.0f} margin)")
-            out += findings_over("joint_limit", severity, ms.where, values, limit, "deg",
-                                 message)
+            for sev, mask, why in judged:
+                def message(worst, lim, a, b, w, word=word, ms=ms, why=why):
+                    ctx = f" {ms.context[w]}" if ms.context is not None else ""
+                    return (f"{ms.where} {word} {worst:.0f} deg at {span(a, b)} (limit "
+                            f"{lim - margin:.0f} deg{ctx}, +{margin:.0f} margin{why})")
+                v = values if mask is None else np.where(mask, values, -np.inf)
+                out += findings_over("joint_limit", sev, ms.where, v, limit, "deg", message)
     return out

@@ -1,0 +1,214 @@
+"""Defects of issue #11 injected into real takes, and whether a check caught them.
+
+Each defect puts one impossible (or, for the near misses, one possible but
+unusual) thing into an imported real take, on the right arm, in the middle
+of the take: the joint is eased from the performer's own pose to the defect
+pose over :data:`RAMP_S`, held for :data:`HOLD_S`, and eased back, so that
+nothing but the defect itself is abrupt. The speed defects replay the whole
+take faster or slower; the glitch is a 2-frame jump that comes back.
+
+Used by ``tests/test_bvh_defects.py`` and ``benchmarks/bench_verdicts.py``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gesture import Gesture, make_gesture
+from gesturelab.simulate.findings import Finding
+
+#: Easing from the performer's pose to the defect pose, and back [s].
+RAMP_S = 0.4
+#: The defect pose is held this long [s].
+HOLD_S = 0.6
+#: Checks that judge speed (a take played too fast).
+SPEED_CHECKS = ("angular_velocity", "torque", "tracking")
+ARM = ("r_shoulder", "r_elbow", "r_wrist", "l_shoulder", "l_elbow", "l_wrist",
+       "r_sternoclavicular", "r_acromioclavicular", "l_sternoclavicular",
+       "l_acromioclavicular")
+
+
+def _rot(axis: Sequence[float], deg: float) -> np.ndarray:
+    return quat.from_axis_angle(np.asarray(axis, float), np.radians(deg))
+
+
+@dataclass(frozen=True)
+class Defect:
+    """One kind of injected defect at one severity.
+
+    Attributes:
+        kind: what it is (``elbow hyperextension``, ``wrist deviation``, ...).
+        severity: its size (degrees, or the speed factor).
+        unit: ``deg`` or ``x speed``.
+        check: the check that must name it.
+        joint: the joint it must be named at (None: any arm joint).
+        must_catch: True when a person cannot do it (an error is required),
+            False for a near miss a person can do (an error is a false alarm),
+            None for a severity in between (reported, not required).
+    """
+
+    kind: str
+    severity: float
+    unit: str
+    check: str | tuple[str, ...]
+    joint: str | None
+    must_catch: bool | None
+
+    def label(self) -> str:
+        """``elbow hyperextension 30 deg``."""
+        return f"{self.kind} {self.severity:g} {self.unit}"
+
+
+def _window(g: Gesture) -> tuple[int, int, int]:
+    """(first frame of the hold, last frame of the hold, ramp frames), centred."""
+    ramp = int(round(RAMP_S * g.framerate))
+    hold = int(round(HOLD_S * g.framerate))
+    first = max(ramp, g.n_frames // 2 - hold // 2)
+    last = min(g.n_frames - ramp - 1, first + hold - 1)
+    return first, last, ramp
+
+
+def defect_frames(g: Gesture, d: Defect) -> tuple[int, int]:
+    """The frames (first, last) where the defect is, in the take it is injected into."""
+    if d.unit == "x speed":
+        return 0, int(np.floor((g.n_frames - 1) / d.severity))
+    if d.kind == "shoulder glitch":
+        mid = g.n_frames // 2
+        return mid, mid + 1
+    first, last, _ = _window(g)
+    return first, last
+
+
+def _pose_defect(g: Gesture, joint: str, target: np.ndarray) -> Gesture:
+    """``g`` with ``joint`` eased to the rotation ``target`` (4,) and back."""
+    first, last, ramp = _window(g)
+    w = np.zeros(g.n_frames)
+    w[first:last + 1] = 1.0
+    ease = 0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, ramp + 2)[1:-1])
+    w[first - ramp:first] = ease
+    w[last + 1:last + 1 + ramp] = ease[::-1]
+    k = g.joints.index(joint)
+    rot = g.rotations.copy()
+    rot[:, k] = quat.slerp(rot[:, k], np.broadcast_to(target, rot[:, k].shape), w)
+    return make_gesture(g.name, dict(g.parameters), g.framerate, g.joints, rot)
+
+
+def inject(g: Gesture, d: Defect) -> Gesture:
+    """The take ``g`` (H-Anim, with the right arm) with the defect ``d`` in it."""
+    s = d.severity
+    if d.kind == "elbow hyperextension":
+        return _pose_defect(g, "r_elbow", _rot([1, 0, 0], s))  # flexion is about -X
+    if d.kind == "elbow varus/valgus":
+        return _pose_defect(g, "r_elbow", quat.multiply(_rot([-1, 0, 0], 30.0),
+                                                        _rot([0, 0, 1], s)))
+    if d.kind == "wrist deviation":
+        return _pose_defect(g, "r_wrist", _rot([-1, 0, 0], s))  # radial: about -X
+    if d.kind == "arm behind the back":
+        return _pose_defect(g, "r_shoulder", _rot([1, 0, 0], s))  # -Y swung toward -Z
+    if d.kind == "shoulder glitch":
+        k = g.joints.index("r_shoulder")
+        rot = g.rotations.copy()
+        a, b = defect_frames(g, d)
+        rot[a:b + 1, k] = quat.multiply(rot[a:b + 1, k], _rot([0, 0, 1], s))
+        return make_gesture(g.name, dict(g.parameters), g.framerate, g.joints, rot)
+    if d.unit == "x speed":
+        t = np.arange(0.0, g.n_frames - 1 + 1e-9, s)
+        lo = np.floor(t).astype(int)
+        hi = np.minimum(lo + 1, g.n_frames - 1)
+        rot = quat.slerp(g.rotations[lo], g.rotations[hi], (t - lo)[:, None])
+        rot = quat.align_hemisphere(rot, axis=0)
+        return make_gesture(g.name, dict(g.parameters), g.framerate, g.joints, rot)
+    raise ValueError(f"unknown defect kind {d.kind!r}")
+
+
+#: Kinds of defect, their severities, the check and joint that must name them,
+#: from which severity on a person cannot do it (issue #11: an error is
+#: required), and the near misses a person can do (an error is a false alarm).
+KINDS: tuple[tuple[str, tuple[float, ...], str, str | tuple[str, ...], str | None, float,
+                   tuple[float, ...]], ...] = (
+    ("elbow hyperextension", (5.0, 10.0, 20.0, 30.0, 45.0), "deg", "joint_limit", "r_elbow",
+     30.0, (5.0,)),
+    ("elbow varus/valgus", (15.0, 30.0, 45.0, 60.0), "deg", "joint_limit", "r_elbow", 45.0, ()),
+    ("wrist deviation", (12.0, 30.0, 45.0, 60.0), "deg", "joint_limit", "r_wrist", 60.0,
+     (12.0,)),
+    ("arm behind the back", (60.0, 90.0, 120.0, 150.0), "deg", "joint_limit", "r_shoulder",
+     120.0, ()),
+    ("shoulder glitch", (20.0, 40.0, 70.0), "deg", "spike", "r_shoulder", 70.0, ()),
+    ("speed", (0.5, 2.0, 3.0, 4.0), "x speed", SPEED_CHECKS, None, 4.0, (0.5,)),
+)
+
+
+def defects(kinds: Sequence[str] | None = None) -> list[Defect]:
+    """Every defect of :data:`KINDS` (or of the named kinds) at every severity.
+
+    ``must_catch`` marks the ones the issue requires to be errors; the near
+    misses it names (elbow 5 deg, wrist 12 deg, half speed) and the smallest
+    severities are the others. Severities between are reported, not required.
+    """
+    out = []
+    for kind, sev, unit, check, joint, required, near in KINDS:
+        if kinds is not None and kind not in kinds:
+            continue
+        for s in sev:
+            must = True if s >= required else (False if s in near else None)
+            out.append(Defect(kind, s, unit, check, joint, must))
+    return out
+
+
+def near_misses() -> list[Defect]:
+    """The near misses of issue #11: an elbow hyperextended 5 deg, a wrist
+    deviated 12 deg, a take played at half speed."""
+    return [d for d in defects() if d.must_catch is False]
+
+
+def required() -> list[Defect]:
+    """The defects issue #11 requires to be errors (the smallest required severity of each kind)."""
+    out: dict[str, Defect] = {}
+    for d in defects():
+        if d.must_catch and d.kind not in out:
+            out[d.kind] = d
+    return list(out.values())
+
+
+def _matches(f: Finding, d: Defect, frames: tuple[int, int] | None) -> bool:
+    checks = (d.check,) if isinstance(d.check, str) else d.check
+    if f.severity != "error" or f.check not in checks:
+        return False
+    if (f.where not in ARM) if d.joint is None else (f.where != d.joint):
+        return False
+    return frames is None or (f.first_frame <= frames[1] and f.last_frame >= frames[0])
+
+
+def caught(clean: Sequence[Finding], defected: Sequence[Finding], g: Gesture, d: Defect
+           ) -> bool:
+    """True when the defected take has an error the clean one has not, named as ``d`` must be.
+
+    An error of the defect's check at its joint (any arm joint for speed),
+    in the defect's frames, that the clean take does not have there (for a
+    speed defect, anywhere: its frames are not the clean take's).
+    """
+    if d.unit == "x speed":
+        before = {(f.check, f.where) for f in clean if _matches(f, d, None)}
+        return any(_matches(f, d, None) and (f.check, f.where) not in before
+                   for f in defected)
+    frames = defect_frames(g, d)
+    if any(_matches(f, d, frames) for f in clean):
+        return any(_matches(f, d, frames) and f.value > max(
+            c.value for c in clean if _matches(c, d, frames)) for f in defected)
+    return any(_matches(f, d, frames) for f in defected)
+
+
+CheckFn = Callable[[Gesture, Sequence[str]], list[Finding]]
+
+
+def checks_for(d: Defect) -> tuple[str, ...]:
+    """The checks to run to judge ``d`` (only those that can name it, and cheap ones first)."""
+    if d.unit == "x speed":
+        return ("joint_limit", "angular_velocity", "spike", "torque", "tracking")
+    if d.check == "spike":
+        return ("spike",)
+    return ("joint_limit",)

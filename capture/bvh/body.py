@@ -22,12 +22,15 @@ first real frame, as :mod:`rest_pose` chooses it):
 - ``shoulder_breadth``: between the two shoulder joints in the reference pose.
 - ``stature``: the skeleton's head-to-foot extent, stood straight: the
   distance from the skull-base joint (the top of the neck chain) to the
-  middle of the hip joints in the reference pose, plus the thigh and shin
-  bone lengths, times the H-Anim default body's ratio of stature to the same
-  extent (which adds the head above the skull base and the foot below the
-  ankle in the default proportions). It hardly depends on the reference
-  pose's knees or the clip's floor. Head and toe End Sites are not used: they
-  mark anything from the eyes to the crown. A skeleton without legs is
+  middle of the hip joints with every rotation zero (the skeleton's own
+  geometry, the same in every frame and wherever the performer stands: the
+  root's translation is not a bone, :func:`kinematics.placement_joints`),
+  plus the thigh and shin bone lengths, times the H-Anim default body's
+  ratio of stature to the same extent (which adds the head above the skull
+  base and the foot below the ankle in the default proportions). It depends
+  on no pose, floor or root position, and so neither does the unit chosen
+  from it. Head and toe End Sites are not used: they mark anything from the
+  eyes to the crown. A skeleton without legs is
   measured from the skull base to its lowest trunk joint, completed likewise.
 
 **Units.** BVH files do not state their unit. The file's unit is the one of
@@ -141,10 +144,11 @@ def clip_body_profile(path_or_clip: str | os.PathLike[str] | BvhClip, *,
         raise BvhBodyError(path, f"expected a head to measure the stature from, found none; "
                                  f"the skeleton maps {', '.join(body.joints)}")
     legs = [s for s in "lr" if all(f"{s}_{j}" in src for j in ("hip", "knee", "ankle"))]
+    bones = tree.positions  # the skeleton with every rotation zero: bone geometry only
     if len(legs) == 2:
-        # Trunk from the reference pose (the spine hardly bends there), legs straight.
-        mid = (pos[src["l_hip"]] + pos[src["r_hip"]]) / 2
-        span = float(np.linalg.norm(pos[head] - mid)) + float(np.mean(
+        # Trunk from the skeleton's own geometry, legs straight.
+        mid = (bones[src["l_hip"]] + bones[src["r_hip"]]) / 2
+        span = float(np.linalg.norm(bones[head] - mid)) + float(np.mean(
             [segments[f"{s}_thigh"] + segments[f"{s}_calf"] for s in "lr"]))
         h_mid = (np.array(sk.joint("l_hip").center) + np.array(sk.joint("r_hip").center)) / 2
         h_span = float(np.linalg.norm(np.array(sk.joint("skullbase").center) - h_mid)) + float(
@@ -156,7 +160,7 @@ def clip_body_profile(path_or_clip: str | os.PathLike[str] | BvhClip, *,
         if low.joint == head:
             raise BvhBodyError(path, "expected a trunk below the head to measure the stature "
                                      "from, found only the head")
-        span = float(np.linalg.norm(pos[head] - pos[low.joint]))
+        span = float(np.linalg.norm(bones[head] - bones[low.joint]))
         h_span = float(np.linalg.norm(np.subtract(sk.joint("skullbase").center,
                                                   sk.joint(low.hanim).center)))
         how = f"skull base to {low.hanim} (no legs)"

@@ -224,7 +224,7 @@ def axis_twist(axis: np.ndarray, bone: np.ndarray, flexes_toward: np.ndarray
 
 
 #: A frame counts toward the hinge when the child bone is this far from its rest [deg] ...
-BONE_HINGE_MIN_DEG = 20.0
+BONE_HINGE_MIN_DEG = 2.0
 #: ... and the per-frame plane normals agree within this median angle [deg].
 BONE_HINGE_SPREAD_DEG = 20.0
 

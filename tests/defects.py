@@ -27,6 +27,10 @@ RAMP_S = 0.4
 HOLD_S = 0.6
 #: Checks that judge speed (a take played too fast).
 SPEED_CHECKS = ("angular_velocity", "torque", "tracking")
+#: The fastest forearm swing across all 3,076 Bandai Namco clips [deg/s]
+#: (../shared/mocap/README.md): a take sped up beyond it is faster than any
+#: of those people; a slow take sped up 4 times may still be a human speed.
+FASTEST_REAL_SWING_DEG_S = 1740.0
 ARM = ("r_shoulder", "r_elbow", "r_wrist", "l_shoulder", "l_elbow", "l_wrist",
        "r_sternoclavicular", "r_acromioclavicular", "l_sternoclavicular",
        "l_acromioclavicular")
@@ -61,6 +65,25 @@ class Defect:
     def label(self) -> str:
         """``elbow hyperextension 30 deg``."""
         return f"{self.kind} {self.severity:g} {self.unit}"
+
+
+def peak_arm_speed(g: Gesture) -> float:
+    """The fastest rotation of a shoulder or elbow joint in the take [deg/s], frame to frame."""
+    cols = [i for i, j in enumerate(g.joints) if j[2:] in ("shoulder", "elbow")]
+    if not cols or g.n_frames < 2:
+        return 0.0
+    q = g.rotations[:, cols]
+    return float(np.degrees(quat.angle_between(q[1:], q[:-1])).max() * g.framerate)
+
+
+def beyond_people(g: Gesture, d: Defect) -> bool:
+    """For a speed defect: True when the sped-up take's arms outrun every real clip's.
+
+    Other defects are beyond people by construction (their severities).
+    """
+    if d.unit != "x speed":
+        return True
+    return d.severity * peak_arm_speed(g) > FASTEST_REAL_SWING_DEG_S
 
 
 def _window(g: Gesture) -> tuple[int, int, int]:

@@ -2,8 +2,8 @@
 
 The importer turns each BVH joint's world orientation into an H-Anim segment
 orientation with one constant per segment and clip (``rest_pose.align_rest``);
-the elbow's hinge axis, read from the elbow's own rotations in the frames where
-it is clearly bent, fixes the upper arm's twist once. So the take's shoulder
+the elbow's hinge axis, read from the forearm's bone directions in the frames
+where it is bent (``rest_pose.bone_hinge_axis``), fixes the upper arm's twist once. So the take's shoulder
 rotation changes from frame to frame exactly as the clip's does, straight
 elbows included, and its anatomical ranges are those of the capture.
 """
@@ -30,11 +30,9 @@ DEVIATION = 40.0
 #: The dance clip whose right arm the capture itself twists beyond any human range.
 DANCE = "cmu_daz_05_14.bvh"
 #: Clips whose ranges the importer does not yet read within anatomy (issue #11, open):
-#: a Bandai hand the rig barely tracks (its Hand rotation is a near-constant offset of
-#: 40-75 deg in this session and the hand has no bone to align it by), and a shoulder
-#: at 160 deg elevation, next to the overhead pole where the twist is ill-conditioned.
-NOT_YET = {"dataset-1_byebye_feminine_001.bvh": "r_wrist deviation 75 deg, whole clip",
-           "dataset-1_byebye_masculinity_001.bvh": "l_shoulder twist 148 deg at 160 deg"}
+#: a shoulder at 160 deg elevation, next to the overhead pole where the twist is
+#: ill-conditioned.
+NOT_YET = {"dataset-1_byebye_masculinity_001.bvh": "l_shoulder twist 148 deg at 160 deg"}
 
 
 def arm_ranges(g) -> dict[str, float]:

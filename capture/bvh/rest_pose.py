@@ -19,12 +19,17 @@ default pose except for how the limbs hang:
 
 In R, trunk segments (pelvis, spine, neck, head, clavicles) are at the
 identity, ``W_s(R) = I``: what the rig's bones look like there is rig
-geometry, not pose. Limb segments (upper arm, forearm, hand, thigh, shin,
-foot, toes) are at the *smallest* rotation that takes their H-Anim default
-bone to the reference bone direction: a T-pose arm is the default arm swung
-90 degrees up about the forward axis (palms down in a T-pose become palms
-facing the thighs). Bone directions therefore agree with the clip's in every
-frame, and the twist about each bone is the reference pose's.
+geometry, not pose. The limb segments next to the trunk (upper arm, thigh)
+are at the *smallest* rotation that takes their H-Anim default bone to the
+reference bone direction (a T-pose arm is the default arm swung 90 degrees
+up about the forward axis: palms down in a T-pose become palms facing the
+thighs), then turned about the bone so that the elbow's (knee's) hinge,
+found from the clip's bone directions, lies where H-Anim has it. The limb
+segments below them (forearm, hand, shin, foot, toes) are related to their
+parent at the rig's zero, not in R (see :func:`align_rest`, which says which
+estimate is used for what and why). Bone directions therefore agree with the
+clip's in every frame, and no twist about a bone depends on the pose a clip
+happens to start in, only on the rig and on the hinges the motion shows.
 """
 
 from __future__ import annotations

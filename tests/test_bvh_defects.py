@@ -27,7 +27,7 @@ from test_bvh_mocap import CLIPS, needs_clips
 SAMPLE = CLIPS[::4]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _clean(path: str, checks: tuple[str, ...]):
     g = bvh_to_gesture(path)
     h, _ = performer_humanoid(path)

@@ -3,9 +3,10 @@
 The importer turns each BVH joint's world orientation into an H-Anim segment
 orientation with one constant per segment and clip (``rest_pose.align_rest``);
 the elbow's hinge axis, read from the forearm's bone directions in the frames
-where it is bent (``rest_pose.bone_hinge_axis``), fixes the upper arm's twist once. So the take's shoulder
-rotation changes from frame to frame exactly as the clip's does, straight
-elbows included, and its anatomical ranges are those of the capture.
+where it is bent (``rest_pose.bone_hinge_axis``), fixes the upper arm's twist
+once. So the take's shoulder rotation changes from frame to frame exactly as
+the clip's does, straight elbows included, and its anatomical ranges are those
+of the capture.
 """
 
 from __future__ import annotations

@@ -174,7 +174,8 @@ def _region(where: str, q: np.ndarray, s: Mapping, prefix: str, margin: float) -
     return [
         Measure(where, "flexed", "extended", sw[:, 0], s[f"{prefix}_flexion_deg"] + margin,
                 s[f"{prefix}_extension_deg"] + margin),
-        Measure(where, "bent sideways", None, np.abs(sw[:, 2]), s[f"{prefix}_lateral_deg"] + margin),
+        Measure(where, "bent sideways", None, np.abs(sw[:, 2]),
+                s[f"{prefix}_lateral_deg"] + margin),
         Measure(where, "turned", None, np.abs(tw), s[f"{prefix}_rotation_deg"] + margin),
     ]
 

@@ -114,6 +114,8 @@ def detection(clips: list[Path], skip_speed: bool) -> None:
             h = hits[(kind, s)]
             role = {True: "must be an error", False: "near miss, must not",
                     None: "reported"}[must[(kind, s)]]
+            if unit == "x speed" and must[(kind, s)]:
+                role = "must be an error where it outruns real people"
             line = f"    {s:g}: {sum(h)} / {len(h)} caught ({100 * sum(h) / len(h):.0f} %), {role}"
             if unit == "x speed" and s > 1:
                 f = fast_hits.get((kind, s), [])

@@ -30,10 +30,6 @@ PRONATION = 100.0
 DEVIATION = 40.0
 #: The dance clip whose right arm the capture itself twists beyond any human range.
 DANCE = "cmu_daz_05_14.bvh"
-#: Clips whose ranges the importer does not yet read within anatomy (issue #11, open):
-#: a shoulder at 160 deg elevation, next to the overhead pole where the twist is
-#: ill-conditioned.
-NOT_YET = {"dataset-1_byebye_masculinity_001.bvh": "l_shoulder twist 148 deg at 160 deg"}
 
 
 def arm_ranges(g) -> dict[str, float]:
@@ -42,8 +38,8 @@ def arm_ranges(g) -> dict[str, float]:
     for m in measures(g, default_profile()["joint_limit"]):
         base = m.where[2:]
         if base == "shoulder" and m.positive == "externally rotated":
-            # Overhead the twist is undefined (joint_limit says so in a warning):
-            # only the frames below the overhead elevation are ranges of the capture.
+            # Near overhead the twist is ill-defined (joint_limit says so in a warning):
+            # only the frames where it can be judged are ranges of the capture.
             judged = m.values if m.unreliable is None else m.values[~m.unreliable]
             out[f"{m.where} twist"] = float(np.abs(judged).max()) if judged.size else 0.0
         elif base == "elbow" and m.positive in ("supinated", "pronated"):
@@ -65,8 +61,6 @@ def test_arm_twists_stay_in_anatomical_ranges(path, request, record_property):
         request.applymarker(pytest.mark.xfail(strict=True, reason=(
             "the BVH itself turns rShldr ~150 deg about the bone and rHand ~-150 deg back at "
             "take frames 70-104; see test_dance_twist_beyond_range_is_in_the_bvh")))
-    if path.name in NOT_YET:
-        request.applymarker(pytest.mark.xfail(strict=True, reason=NOT_YET[path.name]))
     ranges = arm_ranges(convert_clip(read_bvh(path)).gesture)
     record_property("ranges", {k: round(v, 1) for k, v in ranges.items()})
     beyond = {k: round(v, 1) for k, v in ranges.items() if v > _limit(k)}

@@ -83,6 +83,24 @@ def test_shoulder_rotation_limit_depends_on_elevation():
     assert "internally rotated 110 deg" in g.message
 
 
+def test_humeral_rotation_near_overhead_is_a_warning_that_says_why():
+    """Beyond tan(e/2) * shoulder_direction_error_deg > margin (157 deg) the twist is not judged."""
+    from gesturelab.simulate.checks.joint_limit import twist_unjudgeable
+
+    assert not twist_unjudgeable(np.array([0.0, 90.0, 150.0, 157.0]), S).any()
+    assert twist_unjudgeable(np.array([158.0, 170.0, 180.0]), S).all()
+
+    def raised(elevation):  # abducted, then 150 deg of external twist
+        return take({"r_shoulder": quat.multiply(rot([0, 0, -1], np.full(N, elevation)),
+                                                 rot([0, -1, 0], plateau(N, 30, 60, 150.0)))})
+
+    (low,) = limit_findings(raised(120.0))
+    assert low.severity == "error" and "externally rotated 150 deg" in low.message
+    (high,) = limit_findings(raised(170.0))
+    assert high.severity == "warning" and high.value == pytest.approx(150.0, abs=0.5)
+    assert "too unreliable to judge: near overhead" in high.message
+
+
 def test_wrist_flexion_extension_and_deviation():
     flex = take({"r_wrist": rot([0, 0, 1], plateau(N, 30, 60, 108.0))})  # towards the palm
     (f,) = limit_findings(flex)

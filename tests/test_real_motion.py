@@ -25,14 +25,11 @@ KNOWN_DEFECTS = {"cmu_daz_05_14": ({"r_shoulder", "r_elbow", "r_wrist"}, 70, 104
 #: False alarms issue #11 has not resolved yet: errors on real clips that no video
 #: shows to be a defect. They are listed so that this test fails both when a new one
 #: appears and when one of them is fixed (then remove it here). (check, joint) pairs:
-#: - byebye_masculinity: the left humerus read 148 deg internally rotated at 160 deg
-#:   elevation, next to the overhead pole where the swing-twist twist is ill-conditioned.
 #: - the wrist spikes and tracking errors of the angry and childish waves: hands that
 #:   flap 30-40 deg in one 30 fps frame and back (both hands at once in byebye_angry);
 #:   the spike and tracking checks' thresholds, not the importer, decide these.
 #: - bye_childish: the right clavicle needs 107 N m for three frames (limit 90).
 OPEN_FALSE_ALARMS = {
-    "dataset-1_byebye_masculinity_001": {("joint_limit", "l_shoulder")},
     "dataset-1_bye_angry_001": {("tracking", "r_wrist")},
     "dataset-1_byebye_angry_001": {("spike", "l_wrist"), ("spike", "r_wrist"),
                                    ("tracking", "l_wrist"), ("tracking", "r_wrist")},
@@ -84,13 +81,13 @@ def test_the_open_false_alarms_are_exactly_those_listed(report):
 
 
 @needs_mocap
-def test_no_arm_joint_limit_error_on_the_bandai_gesture_corpus_but_one(report):
+def test_no_joint_limit_error_on_the_bandai_gesture_corpus(report):
     """Issue #11: 28 of the 65 clips did not import and 7 got arm joint_limit errors."""
     bandai = [t for t in report["takes"] if t["name"].startswith("dataset-1_")]
     assert len(bandai) == 65
     limits = {t["name"] for t in bandai for f in t["findings"]
               if f["severity"] == "error" and f["check"] == "joint_limit"}
-    assert limits == {"dataset-1_byebye_masculinity_001"}
+    assert limits == set()
 
 
 @needs_mocap

@@ -115,17 +115,34 @@ def _ball(joint: str, q: np.ndarray, s: Mapping, kind: str) -> list[Measure]:
     tctx = tuple(f"at {e:.0f} deg elevation" for e in elevation)
     pole = None
     if kind == "shoulder":
-        # Overhead the plane of elevation is undefined, and the swing-twist
-        # twist (plane + axial rotation, hanim.md 3.3) with it: the same arm
-        # reached by flexion or by abduction reads twists up to 180 deg apart
-        # (Codman's paradox). Humeral rotation there cannot be judged.
-        pole = elevation >= overhead_elevation(s)
+        pole = twist_unjudgeable(elevation, s)
     return [
         Measure(joint, "elevated", None, elevation, elev_lim + m, context=ctx),
         Measure(joint, "externally rotated", "internally rotated", external, er + m, ir + m,
                 context=tctx, unreliable=pole,
-                unreliable_why="overhead, where humeral rotation is undefined"),
+                unreliable_why="near overhead, where the plane of elevation, and humeral "
+                               "rotation with it, is ill-defined"),
     ]
+
+
+def twist_unjudgeable(elevation: np.ndarray, s: Mapping) -> np.ndarray:
+    """Frames (bool, shape of ``elevation``) whose humeral rotation cannot be judged.
+
+    The swing-twist twist is the plane of elevation plus the axial rotation
+    (hanim.md 3.3); along a circle of elevation ``e`` it turns by
+    ``1 - cos e`` per degree of plane, and the plane of a humerus whose
+    direction is known to ``d`` degrees is known to ``d / sin e``: the twist
+    to ``tan(e / 2) * d``. Where that exceeds the margin (``d`` =
+    ``shoulder_direction_error_deg``), the twist says more about the plane than
+    about the humerus, and at the pole it is undefined (Codman's paradox: the
+    same arm reached by flexion or by abduction reads twists 180 deg apart).
+
+    Args:
+        elevation: the humerus's elevation [deg], shape (frames,).
+    """
+    e = np.radians(np.clip(np.asarray(elevation, dtype=float), 0.0, 180.0))
+    err = np.tan(e / 2.0) * float(s["shoulder_direction_error_deg"])
+    return err > float(s["margin_deg"])
 
 
 def overhead_elevation(s: Mapping) -> float:

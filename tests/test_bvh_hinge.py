@@ -1,8 +1,9 @@
-"""The elbow's hinge from bone directions, and which translations are placement.
+"""Rig-robust alignment: the elbow's hinge, the hand's neutral, what is placement.
 
 ``rest_pose.bone_hinge_axis`` must find a hinge whatever twist a rig stores
 in the joint (forearm pronation after the flexion: Bandai Namco ``LowerArm``),
-and give up on a joint that does not move as a hinge. ``kinematics.
+and give up on a joint that does not move as a hinge; a hand bone that is not
+along the forearm must change no wrist measure; ``kinematics.
 placement_joints`` must tell where the body stands from its bones.
 """
 
@@ -16,7 +17,7 @@ from gesturelab.capture.bvh.kinematics import placement_joints, zero_offsets
 from gesturelab.capture.bvh.rest_pose import bone_hinge_axis
 from gesturelab.model import quaternion as quat
 
-from conftest import random_quaternions
+from conftest import assert_quaternions_close, random_quaternions
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -82,3 +83,37 @@ def test_a_dummy_roots_child_is_placement_moving_or_not(hips_moves):
     assert placement_joints(clip) == {0, 1}
     off = zero_offsets(clip)
     assert np.allclose(off[1], 0.0) and np.allclose(off[2], [0.0, 20.0, 0.0])
+
+
+def test_a_hand_bone_off_the_forearm_changes_no_wrist_measure():
+    """Issue #11: the wrist's axes must survive a rig whose hand bone is not along the forearm.
+
+    The synthetic family's finger bases (the hand's bone) are turned 25 deg
+    about the vertical at the rig's zero, the motion left as it is: the take
+    is the same, wrists included.
+    """
+    from test_bvh_synthetic import synthetic_bvh
+
+    from gesturelab.capture.bvh import convert_clip
+
+    text, _ = synthetic_bvh(np.random.default_rng(7))
+    turn = quat.from_axis_angle([0.0, 1.0, 0.0], np.radians(25.0))
+    out, current = [], None
+    for line in text.split("\n"):
+        words = line.split()
+        if words[:1] == ["JOINT"]:
+            current = words[1]
+        elif words[:1] == ["OFFSET"] and current and current[:-1] in (
+                "Thumb_A", "Index_A", "Middle_A", "Ring_A", "Thumb_B", "Index_B", "Middle_B",
+                "Ring_B") and current.endswith("1"):
+            v = quat.rotate(turn, np.array([float(x) for x in words[1:]]))
+            line = line[:len(line) - len(line.lstrip())] + "OFFSET " + " ".join(
+                f"{x:.6f}" for x in v)
+            current = None
+        out.append(line)
+    turned = "\n".join(out)
+    assert turned != text
+    a = convert_clip(parse_bvh(text, "straight.bvh")).gesture
+    b = convert_clip(parse_bvh(turned, "turned.bvh")).gesture
+    assert a.joints == b.joints and {"r_wrist", "l_wrist"} <= set(a.joints)
+    assert_quaternions_close(b.rotations, a.rotations, atol=1e-9)

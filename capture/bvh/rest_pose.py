@@ -307,7 +307,9 @@ def align_rest(clip: BvhClip, body: BodyMap, *, first_frame: int = 0,
       toes) are placed relative to their parent at the *rig's zero*: with
       every rotation channel zero the child's local frame is its parent's,
       and that relative pose is the smallest rotation between the H-Anim
-      default bones (no twist). The rig's zero relates forearm, hand and foot
+      default bones (no twist); for the hand it is the identity, because a
+      rig's hand bone need not lie along the forearm with the wrist straight
+      (:func:`_rig_zero_offset`). The rig's zero relates forearm, hand and foot
       the way its builder did, the same in every clip of a rig; the first
       frame of a clip is whatever the performer did then (a forearm turned
       45 deg at frame 0 read as neutral made every later wrist flexion a
@@ -391,9 +393,16 @@ def _rig_zero_offset(s: SegmentSource, tree: Tree, parent_offset: np.ndarray) ->
     relative rotation there is ``conj(O_p) * O_s``, set to the smallest
     rotation taking the child's H-Anim default bone to the rig's child bone
     seen in the parent's H-Anim frame (the identity when the child has no bone).
+
+    The hand is the exception: there the relative rotation is the identity,
+    the rig's zero *is* the wrist's neutral. A rig's hand bone ends wherever
+    the rig puts it (a 5 cm End Site in Bandai Namco files, a 6 cm stub in
+    CMU MotionBuilder files, the finger bases in CMU Daz files) and need not
+    lie along the forearm even with the wrist straight; read as a bone
+    direction it would turn every wrist measure by that rig constant.
     """
     bone = s.bone_local(tree)
-    if bone is None or s.hanim_bone is None:
+    if bone is None or s.hanim_bone is None or s.hanim[2:] == "wrist":
         return parent_offset.copy()
     seen = quat.rotate(quat.conjugate(parent_offset), bone)
     return quat.multiply(parent_offset, smallest_rotation(np.array(s.hanim_bone), seen))

@@ -314,6 +314,10 @@ def validate_paths(paths: Sequence[str | os.PathLike[str]],
     gestures = [g for _, g in results]
     if options.gesture_checks:
         reports = with_gesture_findings(reports, gestures, found.roots, by_root, options)
+    # What a directory holds but cannot be read is an unreadable take, in every report.
+    reports = list(reports) + [TakeReport(path=path, error=f"{path}: {why}")
+                               for path, why in found.unreadable]
+    gestures = gestures + [None] * len(found.unreadable)
     return Validation(tuple(reports), tuple(gestures), by_path, found.problems)
 
 

@@ -6,6 +6,7 @@ import argparse
 import os
 import sys
 
+from ..escapes import printable
 from ..io import write_text_atomic
 from ..library import discover
 from ..report import EXIT_BAD_INPUT, format_severity_notes, format_summary, format_take
@@ -88,13 +89,13 @@ def run_info(args: argparse.Namespace) -> int:
     """Describe each take; 0 when every file reads, 2 otherwise."""
     found = discover(args.paths)
     order = quaternion_order(args)
-    for path, why in found.problems:
-        print(f"gesturelab: {path}: {why}", file=sys.stderr)
-    bad = bool(found.problems)
+    for path, why in found.problems + found.unreadable:
+        print(f"gesturelab: {printable(path)}: {why}", file=sys.stderr)
+    bad = bool(found.problems or found.unreadable)
     for f in found.files:
         r, _ = read_take_report(f, order=order)
         if r.error is not None:
-            print(f"gesturelab: {r.error}", file=sys.stderr)
+            print(f"gesturelab: {printable(r.error)}", file=sys.stderr)
             bad = True
             continue
         print(format_take(r).replace("PASS ", "", 1))
@@ -114,7 +115,7 @@ def run_validate(args: argparse.Namespace) -> int:
     run = validate_paths(args.paths, validation_options(args),
                          map_tasks=_process_pool_map(args.jobs))
     for path, why in run.problems:
-        print(f"gesturelab: {path}: {why}", file=sys.stderr)
+        print(f"gesturelab: {printable(path)}: {why}", file=sys.stderr)
     reports = list(run.reports)
     if args.format == "github" or args.json or args.junit:
         from ..output import github_annotations, to_json, to_junit
@@ -127,7 +128,7 @@ def run_validate(args: argparse.Namespace) -> int:
     else:
         for r in reports:
             if r.error is not None:
-                print(f"gesturelab: {r.error}", file=sys.stderr)
+                print(f"gesturelab: {printable(r.error)}", file=sys.stderr)
             print(format_take(r), file=report_to)
         for line in format_severity_notes(reports):
             print(line, file=report_to)

@@ -3,20 +3,17 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-from dataclasses import replace
 
 from gesturelab.model.body import read_body_profile
 from gesturelab.model.exceptions import GestureLabError
-from gesturelab.model.gesture import Gesture
 
+from .backends import add_ray_argument, backend_for
 from .io import write_text_atomic
 from .library import discover
 from .report import EXIT_BAD_INPUT, TakeReport, exit_code, format_summary, format_take
 from .settings import Profile, profile_for
-from .findings import Finding
-from .validation import humanoid_for, read_take_report, validate_take
+from .validation import read_take_report
 
 
 def _jobs(text: str) -> int:
@@ -54,6 +51,7 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
                    help="stdout format: text (default) or GitHub workflow annotations")
     p.add_argument("--jobs", type=_jobs, default=1, metavar="N",
                    help="validate in N parallel processes (default 1)")
+    add_ray_argument(p)
     p.add_argument("--blend-grid", type=_grid, default=None, metavar="N",
                    help="for gestures of several takes: check blends at N points per parameter "
                    "(default: the settings' [blend] grid_points, 5; 0 turns it off)")
@@ -67,50 +65,6 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
                    "of the person recorded: adds the limb_length check")
     p.add_argument("--avatar", metavar="BODY", help="body profile of the avatar that performs "
                    "(default: the settings' [avatar]); adds the limb_length check")
-
-
-def _validate_one(args: tuple) -> tuple[TakeReport, Gesture | None]:
-    path, values, sources, order, performer, avatar = args
-    return validate_take(path, Profile.from_dict(values, sources), order=order,  # type: ignore
-                         performer=performer, avatar=avatar)
-
-
-def _with_library_findings(reports: list[TakeReport], gestures: list[Gesture | None],
-                           tasks: list, profiles: dict[str, Profile], roots: tuple[str, ...],
-                           args: argparse.Namespace) -> list[TakeReport]:
-    """Reports with the gesture-level findings (``consistency``, ``blend``) added.
-
-    Takes are grouped by library root (each root has its own settings); within a
-    root, takes sharing a name are one gesture.
-    """
-    if len(tasks) < 2:
-        return reports  # one take is no gesture of several
-    by_root: dict[str, list[int]] = {}
-    for i, root in enumerate(roots):
-        by_root.setdefault(root, []).append(i)
-    extra: dict[str, list] = {}
-    for root, idx in by_root.items():
-        takes = [(tasks[i][0], gestures[i]) for i in idx if gestures[i] is not None]
-        if len({g.name for _, g in takes}) == len(takes):
-            continue  # no gesture with two takes here
-        from .blend import library_findings
-
-        profile = profiles[root]
-        humanoid = humanoid_for(profile, args.avatar)
-        found = library_findings(takes, profile, humanoid, blend_grid=args.blend_grid,
-                                 take_findings={tasks[i][0]: list(reports[i].findings)
-                                                for i in idx})
-        for path, fs in found.items():
-            extra.setdefault(path, []).extend(fs)
-    if not extra:
-        return reports
-    out = []
-    for r in reports:
-        more = extra.get(r.path)
-        if more:
-            r = replace(r, findings=tuple(sorted(r.findings + tuple(more), key=Finding.sort_key)))
-        out.append(r)
-    return out
 
 
 def run_info(args: argparse.Namespace) -> int:
@@ -141,22 +95,18 @@ def run_validate(args: argparse.Namespace) -> int:
             read_body_profile(body)  # a bad body profile is one error, before any work
     # Settings per library root: the default, the library's gesturelab.toml, --profile.
     profiles: dict[str, Profile] = {}
-    tasks = []
-    for f, root in zip(found.files, found.roots, strict=True):
+    for root in found.roots:
         if root not in profiles:
             profiles[root] = profile_for(root, args.profile)
-        prof = profiles[root]
-        tasks.append((f, prof.to_dict(), prof.sources, order, args.performer, args.avatar))
-    if args.jobs > 1 and len(tasks) > 1:
-        from concurrent.futures import ProcessPoolExecutor
+    from .library_run import validate_library
 
-        with ProcessPoolExecutor(max_workers=min(args.jobs, len(tasks), os.cpu_count() or 1)) as ex:
-            results = list(ex.map(_validate_one, tasks))
-    else:
-        results = [_validate_one(t) for t in tasks]
-    reports = [r for r, _ in results]
-    reports = _with_library_findings(reports, [g for _, g in results], tasks, profiles,
-                                     found.roots, args)
+    run = validate_library(found.files, found.roots, profiles, backend_for(args), order=order,
+                           performer=args.performer, avatar=args.avatar,
+                           blend_grid=args.blend_grid)
+    reports = list(run.reports)
+    if run.interrupted:
+        print("gesturelab: interrupted: the takes not checked are reported as such",
+              file=sys.stderr)
     if args.format == "github" or args.json or args.junit:
         from .output import github_annotations, to_json, to_junit
     if args.format == "github":
@@ -167,13 +117,12 @@ def run_validate(args: argparse.Namespace) -> int:
                 print(f"gesturelab: {r.error}", file=sys.stderr)
             print(format_take(r))
         print(format_summary(reports))
-    if args.render is not None:
+    if args.render is not None and not run.interrupted:
         from .commands_render import render_validated
 
         by_path = {f: profiles[root] for f, root in zip(found.files, found.roots, strict=True)}
         try:
-            render_validated(list(zip(reports, [g for _, g in results], strict=True)), args,
-                             by_path)
+            render_validated([(r, None) for r in reports], args, by_path)
         except GestureLabError as e:
             print(f"gesturelab: {e}", file=sys.stderr)
             return EXIT_BAD_INPUT
@@ -186,7 +135,7 @@ def run_validate(args: argparse.Namespace) -> int:
             write_text_atomic(args.json, text)
     if args.junit:
         write_text_atomic(args.junit, to_junit(reports))
-    if found.problems:
+    if found.problems or run.interrupted:
         return EXIT_BAD_INPUT
     return exit_code(reports)
 

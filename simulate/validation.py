@@ -15,7 +15,7 @@ from dataclasses import replace
 
 from gesturelab.model.exceptions import GestureLabError, GstFormatError
 from gesturelab.model.gesture import Gesture
-from gesturelab.model.gst import QuaternionOrder, read_gst
+from gesturelab.model.gst import QuaternionOrder, parse_gst, read_gst
 from gesturelab.model.body import read_body_profile
 from gesturelab.model.humanoid import Humanoid, build_humanoid
 from gesturelab.model.skeleton import UNMODELLED_HANIM_JOINTS, default_skeleton
@@ -108,16 +108,18 @@ def unmodelled_notes(g: Gesture, humanoid: Humanoid) -> list[str]:
             f"(LOA {humanoid.skeleton.loa}{'; LOA 3-4 joints' if beyond else ''}): not checked"]
 
 
-def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
+def read_take_report(path: str, *, order: QuaternionOrder = "wxyz", data: bytes | None = None
                      ) -> tuple[TakeReport, Gesture | None]:
     """Read ``path`` into a report with no findings yet (or the reason it cannot be read).
 
     A ``.bvh`` clip is imported on the fly (its arms, at 50 Hz; ``capture.bvh``).
+    ``data``, when given, is the file's content, read elsewhere (a worker
+    without the driver's filesystem); ``path`` then only names it.
     """
     if path.lower().endswith(".bvh"):
-        return _read_bvh_report(path)
+        return _read_bvh_report(path, data)
     try:
-        gf = read_gst(path, order=order)
+        gf = read_gst(path, order=order) if data is None else parse_gst(data, path, order=order)
     except GstFormatError as e:
         return TakeReport(path=path, error=str(e), error_line=e.line), None
     except GestureLabError as e:
@@ -133,14 +135,14 @@ def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
                       frame_lines=tuple(int(x) for x in gf.frame_lines)), g
 
 
-def _read_bvh_report(path: str) -> tuple[TakeReport, Gesture | None]:
+def _read_bvh_report(path: str, data: bytes | None = None) -> tuple[TakeReport, Gesture | None]:
     try:
-        from gesturelab.capture.bvh import bvh_to_gesture
+        from gesturelab.capture.bvh import bvh_to_gesture, convert_clip, parse_bvh
     except ImportError:  # pragma: no cover - capture ships with gesturelab
         return TakeReport(path=path, error=f"{path}: BVH import needs gesturelab's capture "
                                            f"package"), None
     try:
-        g = bvh_to_gesture(path)
+        g = bvh_to_gesture(path) if data is None else convert_clip(parse_bvh(data, path)).gesture
     except GestureLabError as e:
         return TakeReport(path=path, error=str(e), error_line=getattr(e, "line", None)), None
     return TakeReport(path=path, name=g.name, parameters=tuple(g.parameters.items()),
@@ -148,8 +150,8 @@ def _read_bvh_report(path: str) -> tuple[TakeReport, Gesture | None]:
                       joints=g.joints, notes=("imported from BVH (arms, 50 Hz)",)), g
 
 
-def checking_humanoid(path: str, profile: Profile, avatar: str | None = None
-                      ) -> tuple[Humanoid, tuple[str, ...]]:
+def checking_humanoid(path: str, profile: Profile, avatar: str | None = None, *,
+                      data: bytes | None = None) -> tuple[Humanoid, tuple[str, ...]]:
     """The body a take is checked (and shown) on, and a note saying which when it matters.
 
     An ``avatar`` body profile when given; for a BVH clip without one, the
@@ -157,13 +159,13 @@ def checking_humanoid(path: str, profile: Profile, avatar: str | None = None
     ``[avatar]``.
     """
     if avatar is None and path.lower().endswith(".bvh"):
-        h, note = performer_humanoid(path)
+        h, note = performer_humanoid(path, data)
         return h, (note,)
     return humanoid_for(profile, avatar), ()
 
 
 @functools.lru_cache(maxsize=16)
-def performer_humanoid(path: str) -> tuple[Humanoid, str]:
+def performer_humanoid(path: str, data: bytes | None = None) -> tuple[Humanoid, str]:
     """The humanoid of the person a BVH clip recorded: their stature and arm lengths.
 
     A real person's motion is checked on a body of their proportions (on the
@@ -173,11 +175,11 @@ def performer_humanoid(path: str) -> tuple[Humanoid, str]:
     arm and forearm lengths; rigs put their shoulder joints well inside the
     anatomical ones, so the shoulder breadth stays the default body's.
     """
-    from gesturelab.capture.bvh import clip_body_profile
+    from gesturelab.capture.bvh import clip_body_profile, parse_bvh
 
     from gesturelab.model.body import BodyProfile
 
-    measured = clip_body_profile(path)
+    measured = clip_body_profile(path if data is None else parse_bvh(data, path))
     keep = {k: v for k, v in measured.segments.items()
             if k[2:] in ("upperarm", "forearm") and k[:2] in ("l_", "r_")}
     body = BodyProfile(measured.stature, measured.mass, measured.sex, keep, path)
@@ -197,19 +199,24 @@ def validate_file(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz
 
 def validate_take(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz",
                   checks: Sequence[str] = TAKE_CHECKS, performer: str | None = None,
-                  avatar: str | None = None) -> tuple[TakeReport, Gesture | None]:
+                  avatar: str | None = None, data: bytes | None = None
+                  ) -> tuple[TakeReport, Gesture | None]:
     """Read and check one take file; the report and the take (None when unreadable).
 
     Args:
+        data: the file's content when read elsewhere (see :func:`read_take_report`).
         performer, avatar: body profiles (paths or bundled names). The take's
             checks run on the avatar; with either given, ``limb_length``
             compares the take on the performer's body and on the avatar's (the
             one not given is the profile's ``[avatar]`` body).
     """
-    report, g = read_take_report(path, order=order)
+    report, g = read_take_report(path, order=order, data=data)
     if g is None:
         return report, None
-    humanoid, notes = checking_humanoid(path, profile, avatar)
+    try:
+        humanoid, notes = checking_humanoid(path, profile, avatar, data=data)
+    except GestureLabError as e:  # a clip whose performer cannot be measured: this take's error
+        return replace(report, error=str(e), error_line=getattr(e, "line", None)), None
     findings = check_gesture(g, humanoid, profile, checks)
     if performer is not None or avatar is not None:
         findings = sorted(findings + check_limb_length(g, humanoid_for(profile, performer),

@@ -1,0 +1,264 @@
+"""Running many independent tasks: in this process, on a local process pool, or on Ray.
+
+:func:`run_tasks` is the one way ``validate`` and ``render`` spread work. Every
+task ends in an :class:`Outcome`: its value, or the error that is that task's
+alone. An exception raised by the task, or a worker process that dies while
+running it, never stops the others:
+
+- serial (``Local(jobs=1)``): in this process.
+- process pool (``Local(jobs=N)``): N worker processes. When one dies, the
+  pool breaks and every task in flight with it is a suspect; each suspect is
+  run again alone, in a fresh one-worker pool, so the task that kills its
+  worker is found and reported (``the worker process died``) and the others get
+  their results. Then the remaining tasks go on in a new pool.
+- Ray (``RayCluster``): see :mod:`.ray_backend` (Ray's task retries, batches
+  of small tasks, a local instance or an existing cluster).
+
+Ctrl-C (``KeyboardInterrupt`` in the driver) cancels what is outstanding, ends
+the workers, and returns what finished with ``interrupted`` set; the caller
+reports it and exits 2.
+
+Items are prepared on the driver just before they are sent (``prepare``: for
+takes, reading the file's bytes), so at most a few batches' worth of input is
+in memory at once.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+from collections import deque
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from typing import Generic, TextIO, TypeVar
+
+from .progress_line import RunProgress
+
+T = TypeVar("T")
+U = TypeVar("U")
+R = TypeVar("R")
+
+#: What a task whose worker process died is reported as (the caller adds the take).
+WORKER_DIED = "expected the worker process to finish the task, found it dead"
+
+
+@dataclass(frozen=True)
+class Local:
+    """This machine: ``jobs`` 1 runs in this process, more in that many worker processes."""
+
+    jobs: int = 1
+
+    def __post_init__(self) -> None:
+        if self.jobs < 1:
+            raise ValueError(f"jobs must be at least 1, got {self.jobs}")
+
+
+@dataclass(frozen=True)
+class RayCluster:
+    """Ray: a local instance sized to this machine, or an existing cluster.
+
+    Attributes:
+        address: None for a new local instance; ``auto`` (the cluster this
+            machine belongs to) or ``ray://host:port`` (Ray Client) otherwise.
+        num_cpus: CPUs of a new local instance (default: this machine's).
+        max_retries: times Ray runs a task again when its worker or node dies.
+        batch_cost: the most work one task carries when takes are batched, in
+            the unit of the ``cost`` given to :func:`run_tasks` (for takes: bytes
+            of the file; 400 kB of .gst is about 0.8 s of checking here).
+    """
+
+    address: str | None = None
+    num_cpus: int | None = None
+    max_retries: int = 2
+    batch_cost: float = 400_000.0
+
+    def __post_init__(self) -> None:
+        if self.max_retries < 0:
+            raise ValueError(f"max_retries must be >= 0, got {self.max_retries}")
+        if self.num_cpus is not None and self.num_cpus < 1:
+            raise ValueError(f"num_cpus must be at least 1, got {self.num_cpus}")
+        if not self.batch_cost > 0:
+            raise ValueError(f"batch_cost must be > 0, got {self.batch_cost}")
+
+
+Backend = Local | RayCluster
+
+
+@dataclass(frozen=True)
+class Outcome(Generic[R]):
+    """How one task ended: ``value`` when it succeeded, else ``error`` (one line)."""
+
+    value: R | None = None
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True when the task returned a value."""
+        return self.error is None
+
+
+@dataclass(frozen=True)
+class RunResult(Generic[R]):
+    """Every task's outcome, in the order of the items.
+
+    Attributes:
+        outcomes: per item, its outcome, or None when it never ran (interrupted).
+        interrupted: Ctrl-C stopped the run.
+    """
+
+    outcomes: tuple[Outcome[R] | None, ...]
+    interrupted: bool = False
+
+
+def error_outcome(e: BaseException) -> Outcome:
+    """The outcome of a task that raised ``e`` (a bug: named as an internal error)."""
+    return Outcome(error=f"internal error: {type(e).__name__}: {e}")
+
+
+def call(fn: Callable[[U], R], item: U) -> Outcome[R]:
+    """``fn(item)`` as an outcome: any exception is this task's error."""
+    try:
+        return Outcome(fn(item))
+    except Exception as e:  # noqa: BLE001 - one task's bug is that task's error
+        return error_outcome(e)
+
+
+def run_tasks(fn: Callable[[U], R], items: Sequence[T], backend: Backend, *,
+              prepare: Callable[[T], U] | None = None, cost: Sequence[float] | None = None,
+              label: str = "takes", stream: TextIO | None = None) -> RunResult[R]:
+    """Run ``fn`` on every item; one outcome per item, whatever happens to the others.
+
+    Args:
+        fn: the task; a module-level function (it is pickled by reference for
+            worker processes and Ray workers).
+        items: what to run it on, light descriptions (paths, settings).
+        backend: where to run (:class:`Local` or :class:`RayCluster`).
+        prepare: run on the driver just before an item is sent (default: none):
+            ``fn(prepare(item))`` is what runs.
+        cost: per item, its relative cost (for takes the file size [bytes]);
+            Ray batches small items by it. Default: 1 each.
+        label: what the items are, for the progress line.
+        stream: where the progress line goes (default stderr; drawn on a terminal only).
+
+    Returns:
+        The outcomes in the order of ``items``.
+
+    Raises:
+        RayUnavailableError: a Ray backend without Ray installed (see :mod:`.ray_backend`).
+    """
+    prep = prepare if prepare is not None else _identity
+    costs = list(cost) if cost is not None else [1.0] * len(items)
+    if len(costs) != len(items):
+        raise ValueError(f"cost must have one value per item ({len(items)}), got {len(costs)}")
+    if isinstance(backend, RayCluster):
+        from .ray_backend import run_on_ray
+
+        return run_on_ray(fn, items, prep, backend, costs, label=label, stream=stream)
+    with RunProgress(len(items), label, stream) as progress:
+        if backend.jobs == 1 or len(items) < 2:
+            return _run_serial(fn, items, prep, progress)
+        return _run_pool(fn, items, prep, backend.jobs, progress)
+
+
+def _identity(x):
+    return x
+
+
+def _run_serial(fn, items, prep, progress: RunProgress) -> RunResult:
+    outcomes: list[Outcome | None] = [None] * len(items)
+    for i, item in enumerate(items):
+        progress.update(in_flight=1)
+        try:
+            outcomes[i] = call(fn, prep(item))
+        except KeyboardInterrupt:
+            return RunResult(tuple(outcomes), interrupted=True)
+        progress.finished(outcomes[i].ok)  # type: ignore[union-attr]
+    return RunResult(tuple(outcomes))
+
+
+def _ignore_sigint() -> None:
+    """Pool workers leave Ctrl-C to the driver, which cancels and reports."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+
+
+def _end(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool now: cancel what is queued and end its worker processes."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(timeout=5)
+
+
+def _run_pool(fn, items, prep, jobs: int, progress: RunProgress) -> RunResult:
+    workers = min(jobs, len(items), os.cpu_count() or 1)
+    outcomes: list[Outcome | None] = [None] * len(items)
+    pending = deque(range(len(items)))
+    try:
+        while pending:
+            suspects = _pool_round(fn, items, prep, workers, pending, outcomes, progress)
+            for i in suspects:  # each alone: the one that kills its worker is found
+                outcomes[i] = _run_alone(fn, prep(items[i]))
+                progress.finished(outcomes[i].ok)  # type: ignore[union-attr]
+    except KeyboardInterrupt:
+        return RunResult(tuple(outcomes), interrupted=True)
+    return RunResult(tuple(outcomes))
+
+
+def _pool_round(fn, items, prep, workers: int, pending: deque, outcomes: list,
+                progress: RunProgress) -> list[int]:
+    """Run pending items on one pool until done or it breaks; the suspects of a break."""
+    pool = _pool(workers)
+    in_flight: dict[Future, int] = {}
+    try:
+        while pending or in_flight:
+            while pending and len(in_flight) < 2 * workers:
+                i = pending.popleft()
+                in_flight[pool.submit(call, fn, prep(items[i]))] = i
+            progress.update(in_flight=len(in_flight))
+            done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+            broken = False
+            for f in done:
+                i = in_flight.pop(f)
+                try:
+                    outcomes[i] = f.result()
+                except BrokenProcessPool:
+                    in_flight[f] = i  # still a suspect
+                    broken = True
+                    continue
+                except Exception as e:  # noqa: BLE001 - e.g. a result that cannot be pickled
+                    outcomes[i] = error_outcome(e)
+                progress.finished(outcomes[i].ok)
+            if broken:
+                return sorted(in_flight.values())
+        return []
+    finally:
+        if not in_flight:
+            pool.shutdown(wait=True)
+        else:
+            _end(pool)
+
+
+def _run_alone(fn, item) -> Outcome:
+    """``fn(item)`` in a worker process of its own: a dead worker is this item's error."""
+    pool = _pool(1)
+    try:
+        return pool.submit(call, fn, item).result()
+    except BrokenProcessPool:
+        return Outcome(error=WORKER_DIED)
+    except Exception as e:  # noqa: BLE001
+        return error_outcome(e)
+    finally:
+        _end(pool)
+
+
+__all__ = ["WORKER_DIED", "Backend", "Local", "Outcome", "RayCluster", "RunResult", "call",
+           "error_outcome", "run_tasks"]

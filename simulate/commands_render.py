@@ -42,6 +42,9 @@ def add_render_arguments(p: argparse.ArgumentParser, *, paths: bool = True) -> N
                        "bundled name)")
         p.add_argument("--retargeted", metavar="FILE", help="with --performer/--avatar: a third "
                        "panel, this take (from `gesturelab retarget`) on the avatar")
+        from .backends import add_ray_argument
+
+        add_ray_argument(p)
     p.add_argument("--size", type=_size, default=(640, 480), metavar="WxH",
                    help="frame size in pixels, even numbers (default 640x480)")
     p.add_argument("--quality", choices=("fast", "high"), default="fast",
@@ -79,6 +82,8 @@ def _run(args: argparse.Namespace) -> int:
     order = "xyzw" if getattr(args, "xyzw", False) else "wxyz"
     for path, why in found.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
+    if getattr(args, "ray", None) is not None:
+        return _run_on_backend(args, found, order)
     profiles: dict[str, Profile] = {}
     by_path: dict[str, Profile] = {}
     items: list[tuple[TakeReport, object]] = []
@@ -100,6 +105,31 @@ def _run(args: argparse.Namespace) -> int:
     done = render_validated(items, args, by_path, backend)
     _print_written(done)
     if found.problems or any(r.verdict == "unreadable" for r in reports):
+        return EXIT_BAD_INPUT
+    return EXIT_IMPLAUSIBLE if any(t.verdict == "fail" for t in done) else EXIT_OK
+
+
+def _run_on_backend(args: argparse.Namespace, found, order: str) -> int:
+    """``render --ray``: the takes checked, then rendered, as tasks (:mod:`.render.remote`)."""
+    from .backends import backend_for
+    from .library_run import validate_library
+    from .settings import profile_for
+
+    backend = backend_for(args)
+    profiles = {r: profile_for(r, getattr(args, "profile", None))
+                for r in dict.fromkeys(found.roots)}
+    run = validate_library(found.files, found.roots, profiles, backend, order=order,
+                           gestures=False)
+    for r in run.reports:
+        if r.error is not None:
+            print(f"gesturelab: {r.error}", file=sys.stderr)
+    if run.interrupted:
+        raise KeyboardInterrupt
+    done = render_validated([(r, None) for r in run.reports], args,
+                            {f: profiles[r] for f, r in zip(found.files, found.roots,
+                                                            strict=True)})
+    _print_written(done)
+    if found.problems or any(r.verdict == "unreadable" for r in run.reports):
         return EXIT_BAD_INPUT
     return EXIT_IMPLAUSIBLE if any(t.verdict == "fail" for t in done) else EXIT_OK
 
@@ -163,6 +193,15 @@ def render_validated(items, args: argparse.Namespace, profiles=None, backend: st
     from .render.batch import render_reports
 
     out_dir = getattr(args, "out", None) or getattr(args, "render", None) or "renders"
+    if getattr(args, "ray", None) is not None:
+        from .backends import backend_for
+        from .render.remote import render_reports_on
+
+        return render_reports_on(backend_for(args), [r for r, _ in items], out_dir,
+                                 size=tuple(args.size), quality=args.quality,
+                                 profile=profiles or None,
+                                 order="xyzw" if getattr(args, "xyzw", False) else "wxyz",
+                                 avatar=getattr(args, "avatar", None))
     return render_reports(items, out_dir, size=tuple(args.size), quality=args.quality,
                           profile=profiles or None,
                           order="xyzw" if getattr(args, "xyzw", False) else "wxyz",

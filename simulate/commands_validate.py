@@ -11,7 +11,7 @@ from gesturelab.model.exceptions import GestureLabError
 from .backends import add_ray_argument, backend_for
 from .io import write_text_atomic
 from .library import discover
-from .report import EXIT_BAD_INPUT, TakeReport, exit_code, format_summary, format_take
+from .report import EXIT_BAD_INPUT, exit_code, format_summary, format_take
 from .settings import Profile, profile_for
 from .validation import read_take_report
 

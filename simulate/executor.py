@@ -34,6 +34,8 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Generic, TextIO, TypeVar
 
+from gesturelab.model.exceptions import GestureLabError
+
 from .progress_line import RunProgress
 
 T = TypeVar("T")
@@ -113,7 +115,10 @@ class RunResult(Generic[R]):
 
 
 def error_outcome(e: BaseException) -> Outcome:
-    """The outcome of a task that raised ``e`` (a bug: named as an internal error)."""
+    """The outcome of a task that raised ``e``: its message for gesturelab's own errors
+    (a file, a body, a video that cannot be made), else named as an internal error (a bug)."""
+    if isinstance(e, GestureLabError):
+        return Outcome(error=str(e))
     return Outcome(error=f"internal error: {type(e).__name__}: {e}")
 
 
@@ -127,7 +132,8 @@ def call(fn: Callable[[U], R], item: U) -> Outcome[R]:
 
 def run_tasks(fn: Callable[[U], R], items: Sequence[T], backend: Backend, *,
               prepare: Callable[[T], U] | None = None, cost: Sequence[float] | None = None,
-              label: str = "takes", stream: TextIO | None = None) -> RunResult[R]:
+              batch: bool = True, label: str = "takes", stream: TextIO | None = None
+              ) -> RunResult[R]:
     """Run ``fn`` on every item; one outcome per item, whatever happens to the others.
 
     Args:
@@ -139,6 +145,8 @@ def run_tasks(fn: Callable[[U], R], items: Sequence[T], backend: Backend, *,
             ``fn(prepare(item))`` is what runs.
         cost: per item, its relative cost (for takes the file size [bytes]);
             Ray batches small items by it. Default: 1 each.
+        batch: False sends every item as a task of its own (videos, gestures
+            with their blend grids: each is work enough).
         label: what the items are, for the progress line.
         stream: where the progress line goes (default stderr; drawn on a terminal only).
 
@@ -155,7 +163,8 @@ def run_tasks(fn: Callable[[U], R], items: Sequence[T], backend: Backend, *,
     if isinstance(backend, RayCluster):
         from .ray_backend import run_on_ray
 
-        return run_on_ray(fn, items, prep, backend, costs, label=label, stream=stream)
+        return run_on_ray(fn, items, prep, backend, costs, batch=batch, label=label,
+                          stream=stream)
     with RunProgress(len(items), label, stream) as progress:
         if backend.jobs == 1 or len(items) < 2:
             return _run_serial(fn, items, prep, progress)

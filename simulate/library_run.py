@@ -142,7 +142,7 @@ def _size(path: str) -> float:
 def validate_library(files: Sequence[str], roots: Sequence[str], profiles: Mapping[str, Profile],
                      backend: Backend, *, order: QuaternionOrder = "wxyz",
                      performer: str | None = None, avatar: str | None = None,
-                     blend_grid: int | None = None) -> LibraryRun:
+                     blend_grid: int | None = None, gestures: bool = True) -> LibraryRun:
     """Check every take, then every gesture of several takes, on ``backend``.
 
     Args:
@@ -153,6 +153,7 @@ def validate_library(files: Sequence[str], roots: Sequence[str], profiles: Mappi
         order: quaternion order of the ``.gst`` files.
         performer, avatar: body profiles, as ``validate --performer/--avatar``.
         blend_grid: blend grid points per parameter (None: the settings', 0: off).
+        gestures: False checks the takes only (no ``consistency``, no ``blend``).
 
     Returns:
         One report per file, in order, each with its findings worst first.
@@ -163,16 +164,16 @@ def validate_library(files: Sequence[str], roots: Sequence[str], profiles: Mappi
     run = run_tasks(check_take_job, jobs, backend, prepare=with_data, cost=sizes)
     reports = [o.value if o is not None and o.ok else _failed(f, o)
                for f, o in zip(files, run.outcomes, strict=True)]
-    if run.interrupted or len(files) < 2:
+    if run.interrupted or len(files) < 2 or not gestures:
         return LibraryRun(tuple(reports), run.interrupted)
-    gestures = _gesture_jobs(reports, roots, profiles, order, avatar, blend_grid)
-    if not gestures:
+    gesture_jobs = _gesture_jobs(reports, roots, profiles, order, avatar, blend_grid)
+    if not gesture_jobs:
         return LibraryRun(tuple(reports))
     size_of = dict(zip(files, sizes, strict=True))
-    members = [[p for p, _ in g.takes] for g in gestures]
-    grun = run_tasks(check_gesture_job, gestures, backend, prepare=with_take_data,
+    members = [[p for p, _ in g.takes] for g in gesture_jobs]
+    grun = run_tasks(check_gesture_job, gesture_jobs, backend, prepare=with_take_data,
                      cost=[sum(size_of[p] for p in m) for m in members],
-                     label="gestures")
+                     batch=False, label="gestures")
     extra: dict[str, list[Finding]] = {}
     for paths, o in zip(members, grun.outcomes, strict=True):
         if o is None or not o.ok:

@@ -22,13 +22,13 @@
 
 from __future__ import annotations
 
+import atexit
 import logging
 import os
 import shutil
 import tempfile
 from collections import deque
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -117,17 +117,18 @@ def staged_package(into: str | os.PathLike[str]) -> Path:
     return root
 
 
-@contextmanager
-def ray_session(backend: RayCluster) -> Iterator[Any]:
-    """Ray, initialised for ``backend`` (and shut down after, when started here).
+def connect(backend: RayCluster) -> Any:
+    """Ray, initialised for ``backend``: the instance this process already has, or a new one.
+
+    A local instance or a connection started here lasts until the process
+    exits (so that ``validate --render --ray`` starts Ray once).
 
     Raises:
         RayUnavailableError: Ray is missing, or the cluster cannot be reached.
     """
     ray = require_ray()
     if ray.is_initialized():
-        yield ray
-        return
+        return ray
     quiet = {"include_dashboard": False, "log_to_driver": False,
              "logging_level": logging.WARNING}
     staging = None
@@ -144,12 +145,14 @@ def ray_session(backend: RayCluster) -> Iterator[Any]:
         where = backend.address or "a local instance"
         raise RayUnavailableError(f"--ray {where}: expected a Ray cluster to connect to, "
                                   f"found {type(e).__name__}: {e}") from None
-    try:
-        yield ray
-    finally:
-        ray.shutdown()
-        if staging:
-            shutil.rmtree(staging, ignore_errors=True)
+    atexit.register(_disconnect, ray, staging)
+    return ray
+
+
+def _disconnect(ray: Any, staging: str | None) -> None:
+    ray.shutdown()
+    if staging:
+        shutil.rmtree(staging, ignore_errors=True)
 
 
 _REMOTE: dict[int, Any] = {}
@@ -163,43 +166,44 @@ def _remote_batch(ray: Any, max_retries: int) -> Any:
 
 
 def run_on_ray(fn: Callable, items: Sequence, prepare: Callable, backend: RayCluster,
-               costs: Sequence[float], *, label: str = "takes",
+               costs: Sequence[float], *, batch: bool = True, label: str = "takes",
                stream: TextIO | None = None) -> RunResult:
     """:func:`.executor.run_tasks` on Ray (see the module)."""
-    with ray_session(backend) as ray:
-        cpus = max(int(ray.cluster_resources().get("CPU", 1)), 1)
-        remote = _remote_batch(ray, backend.max_retries)
-        outcomes: list[Outcome | None] = [None] * len(items)
-        queue = deque(plan_batches(costs, cpus, backend.batch_cost))
-        in_flight: dict[Any, list[int]] = {}
-        with RunProgress(len(items), label, stream) as progress:
-            try:
-                while queue or in_flight:
-                    while queue and len(in_flight) < 2 * cpus:
-                        idx = queue.popleft()
-                        in_flight[remote.remote(fn, [prepare(items[i]) for i in idx])] = idx
-                    progress.update(in_flight=sum(len(v) for v in in_flight.values()))
-                    ready, _ = ray.wait(list(in_flight), num_returns=1)
-                    for ref in ready:
-                        idx = in_flight.pop(ref)
-                        try:
-                            results = ray.get(ref)
-                        except ray.exceptions.RayError as e:
-                            if len(idx) > 1:  # find the item that kills its worker
-                                queue.extendleft([i] for i in reversed(idx))
-                                continue
-                            results = [Outcome(error=f"{WORKER_DIED} after "
-                                               f"{backend.max_retries} retries "
-                                               f"({type(e).__name__})")]
-                        for i, o in zip(idx, results, strict=True):
-                            outcomes[i] = o
-                            progress.finished(o.ok)
-            except KeyboardInterrupt:
-                for ref in in_flight:
-                    ray.cancel(ref, force=True)
-                return RunResult(tuple(outcomes), interrupted=True)
-        return RunResult(tuple(outcomes))
+    ray = connect(backend)
+    cpus = max(int(ray.cluster_resources().get("CPU", 1)), 1)
+    remote = _remote_batch(ray, backend.max_retries)
+    outcomes: list[Outcome | None] = [None] * len(items)
+    queue = deque(plan_batches(costs, cpus, backend.batch_cost) if batch
+                  else [[i] for i in range(len(items))])
+    in_flight: dict[Any, list[int]] = {}
+    with RunProgress(len(items), label, stream) as progress:
+        try:
+            while queue or in_flight:
+                while queue and len(in_flight) < 2 * cpus:
+                    idx = queue.popleft()
+                    in_flight[remote.remote(fn, [prepare(items[i]) for i in idx])] = idx
+                progress.update(in_flight=sum(len(v) for v in in_flight.values()))
+                ready, _ = ray.wait(list(in_flight), num_returns=1)
+                for ref in ready:
+                    idx = in_flight.pop(ref)
+                    try:
+                        results = ray.get(ref)
+                    except ray.exceptions.RayError as e:
+                        if len(idx) > 1:  # find the item that kills its worker
+                            queue.extendleft([i] for i in reversed(idx))
+                            continue
+                        results = [Outcome(error=f"{WORKER_DIED} after "
+                                           f"{backend.max_retries} retries "
+                                           f"({type(e).__name__})")]
+                    for i, o in zip(idx, results, strict=True):
+                        outcomes[i] = o
+                        progress.finished(o.ok)
+        except KeyboardInterrupt:
+            for ref in in_flight:
+                ray.cancel(ref, force=True)
+            return RunResult(tuple(outcomes), interrupted=True)
+    return RunResult(tuple(outcomes))
 
 
-__all__ = ["INSTALL_COMMAND", "RayUnavailableError", "plan_batches", "ray_session",
+__all__ = ["INSTALL_COMMAND", "RayUnavailableError", "connect", "plan_batches",
            "require_ray", "run_batch", "run_on_ray", "staged_package"]

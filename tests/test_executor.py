@@ -8,10 +8,8 @@ import threading
 import time
 
 import pytest
-
-from gesturelab.simulate.executor import WORKER_DIED, Local, Outcome, RayCluster, run_tasks
-
 from executor_tasks import children, die_on_three, double, raise_on_three, slow
+from gesturelab.simulate.executor import WORKER_DIED, Local, Outcome, RayCluster, run_tasks
 
 
 @pytest.mark.parametrize("jobs", [1, 2])

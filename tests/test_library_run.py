@@ -8,10 +8,8 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 import pytest
-
-from gesturelab.simulate.cli import validate_main
-
 from conftest import GESTURES
+from gesturelab.simulate.cli import validate_main
 from test_bvh_body import _scaled
 from test_bvh_synthetic import synthetic_bvh
 
@@ -42,7 +40,8 @@ def test_every_take_is_reported_in_text_json_and_junit(tmp_path, capsys, jobs):
     assert err_lines[0].startswith(f"gesturelab: {broken}:3: expected")
     assert err_lines[1].startswith(f"gesturelab: {narrow}: ") and "shoulder_breadth" in err_lines[1]
     assert "Traceback" not in err
-    assert out.count("PASS ") == 5 and f"ERROR {broken}: {broken}:3:" in out and f"ERROR {narrow}:" in out
+    assert out.count("PASS ") == 5
+    assert f"ERROR {broken}: {broken}:3:" in out and f"ERROR {narrow}:" in out
     assert "7 takes: 5 passed, 0 failed, 2 unreadable" in out
     # JSON: every take, the unreadable ones with their error.
     doc = json.loads((tmp_path / "r.json").read_text())

@@ -15,15 +15,13 @@ import sys
 import threading
 import time
 
+import executor_tasks
 import pytest
-
+from conftest import GESTURES, MOCAP
+from executor_tasks import processes_titled
 from gesturelab.simulate.cli import main, validate_main
 from gesturelab.simulate.executor import WORKER_DIED, Outcome, RayCluster, run_tasks
 from gesturelab.simulate.ray_backend import INSTALL_COMMAND, plan_batches, staged_package
-
-import executor_tasks
-from conftest import GESTURES, MOCAP
-from executor_tasks import processes_titled
 
 #: Real clips of every kind: Bandai (some standing far from the origin), CMU at 120 Hz.
 CLIP_NAMES = ("bandai_namco/dataset-1_byebye_normal_001.bvh",

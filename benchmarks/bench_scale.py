@@ -63,10 +63,40 @@ def do_nothing(job: TakeJob) -> int:
     return 0 if job.data is None else len(job.data) & 0
 
 
+def _descendants_cpu(root: int) -> float:
+    """CPU time [s] of the live descendants of ``root`` (Ray's processes, pool workers), /proc."""
+    parent, cpu = {}, {}
+    for pid in os.listdir("/proc"):
+        if pid.isdigit():
+            try:
+                with open(f"/proc/{pid}/stat") as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            parent[int(pid)] = int(fields[1])
+            cpu[int(pid)] = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    total, todo = 0.0, [root]
+    while todo:
+        p = todo.pop()
+        kids = [c for c, pp in parent.items() if pp == p]
+        total += sum(cpu[c] for c in kids)
+        todo += kids
+    return total
+
+
+def machine_cpu() -> float:
+    """CPU time [s] of this process, its reaped children and its live descendants."""
+    import resource
+
+    ch = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + ch.ru_utime + ch.ru_stime + _descendants_cpu(os.getpid())
+
+
 def timed(fn):
-    t0, c0 = time.perf_counter(), time.process_time()
+    """(result, wall time [s], driver CPU [s], CPU of everything this run started [s])."""
+    t0, c0, m0 = time.perf_counter(), time.process_time(), machine_cpu()
     out = fn()
-    return out, time.perf_counter() - t0, time.process_time() - c0
+    return out, time.perf_counter() - t0, time.process_time() - c0, machine_cpu() - m0
 
 
 def main() -> None:
@@ -86,21 +116,22 @@ def main() -> None:
         def run(backend):
             return validate_library(files, roots, profiles, backend)
 
-        serial, t1, c1 = timed(lambda: run(Local(1)))
+        serial, t1, c1, _ = timed(lambda: run(Local(1)))
         frames = sum(r.frames for r in serial.reports)
         import ray
 
-        _, t_start, _ = timed(lambda: ray.init(num_cpus=cores, include_dashboard=False,
+        _, t_start, _, _ = timed(lambda: ray.init(num_cpus=cores, include_dashboard=False,
                                                log_to_driver=False,
                                                logging_level=logging.WARNING))
         run(RayCluster())  # warm the workers (imports, the humanoid) as a long run would
-        t2 = tr = float("inf")
+        t2 = tr = m2 = mr = float("inf")
         for _ in range(repeat):  # interleaved, best of each: the machine's load varies
-            pool, t, _ = timed(lambda: run(Local(2)))
-            t2 = min(t2, t)
-            on_ray, t, c = timed(lambda: run(RayCluster()))
+            pool, t, _, m = timed(lambda: run(Local(2)))
+            t2, m2 = min(t2, t), min(m2, m)
+            on_ray, t, c, m = timed(lambda: run(RayCluster()))
             if t < tr:
                 tr, driver_cpu = t, c
+            mr = min(mr, m)
         assert on_ray.reports == pool.reports == serial.reports, "the backends disagree"
         assert all(r.error is None for r in serial.reports)
 
@@ -108,9 +139,9 @@ def main() -> None:
         sizes = [float(Path(f).stat().st_size) for f in files]
         sent = sum(len(pickle.dumps(with_data(j))) for j in jobs) / n
         back = sum(len(pickle.dumps(r)) for r in serial.reports) / n
-        _, t_batched, c_batched = timed(lambda: run_tasks(do_nothing, jobs, RayCluster(),
+        _, t_batched, c_batched, _ = timed(lambda: run_tasks(do_nothing, jobs, RayCluster(),
                                                           prepare=with_data, cost=sizes))
-        _, t_single, c_single = timed(lambda: run_tasks(do_nothing, jobs, RayCluster(),
+        _, t_single, c_single, _ = timed(lambda: run_tasks(do_nothing, jobs, RayCluster(),
                                                         prepare=with_data, cost=sizes,
                                                         batch=False))
         ray.shutdown()
@@ -127,25 +158,30 @@ def main() -> None:
     print(f"  {n} takes on Ray in {tr:.1f} s (target < 60 s) [{'ok' if tr < 60 else 'MISSED'}]; "
           f"Ray's local start-up {t_start:.1f} s, once per run")
     print(f"  Ray overhead per take against the process pool: {(tr - t2) / n * 1000:+.2f} ms "
-          f"(a take's check: {t1 / n * 1000:.1f} ms on one core)")
+          f"of wall time (a take's check: {t1 / n * 1000:.1f} ms of wall time on one core)")
+    print(f"  CPU per take, every process of the run: --jobs 1 {c1 / n * 1000:.1f} ms, --jobs 2 "
+          f"{m2 / n * 1000:.1f} ms, --ray {mr / n * 1000:.1f} ms (workers, raylet, GCS, driver): "
+          f"Ray {mr / m2:.2f}x the pool, {(mr - m2) / n * 1000:+.2f} ms per take "
+          f"[{'ok' if mr / m2 <= 1.2 else 'MISSED'}: what a machine with idle cores shows as "
+          f"wall time]")
     print("cluster cost model (tasks are independent; the driver reads, sends, collects):")
     print(f"  data per take: {sent / 1000:.1f} kB sent (the job and its file), "
           f"{back / 1000:.1f} kB back (its report)")
     print(f"  driver CPU during the Ray run: {driver_cpu / n * 1000:.2f} ms per take "
           f"({driver_cpu / tr * 100:.0f} % of one core)")
-    print(f"  tasks that do nothing, batched: {n / t_batched:7.0f} takes/s "
-          f"(driver CPU {c_batched / n * 1000:.2f} ms/take) -> one driver feeds about "
-          f"{(n / t_batched) / (n / c1):.0f} cores checking takes")
-    print(f"  tasks that do nothing, one per take: {n / t_single:7.0f} takes/s "
-          f"(driver CPU {c_single / n * 1000:.2f} ms/take) -> {(n / t_single) / (n / c1):.0f} "
-          f"cores")
+    driver_rate = n / driver_cpu  # takes per second one driver core can read, send, collect
+    print(f"  tasks that do nothing, batched: {n / t_batched:7.0f} takes/s here (driver CPU "
+          f"{c_batched / n * 1000:.2f} ms/take); one per take: {n / t_single:5.0f} takes/s "
+          f"(driver CPU {c_single / n * 1000:.2f} ms/take): batching cuts the driver's cost "
+          f"{c_single / c_batched:.1f}x")
     per_core = n / c1  # the CPU a take needs, whatever else the machine is doing
-    print(f"  (below: {per_core:.1f} takes/s per core, from the CPU time of --jobs 1)")
-    for cores_n in (2, 64, 512):
-        rate = min(per_core * cores_n, n / t_batched)
+    print(f"  one driver core keeps up with {driver_rate:.0f} takes/s (its CPU in the real run), "
+          f"that is {driver_rate / per_core:.0f} cores checking takes at {per_core:.1f} "
+          f"takes/s/core (CPU time of --jobs 1)")
+    for cores_n in (2, 16, 64, 512):
+        rate = min(per_core * cores_n, driver_rate)
         print(f"  100,000 takes on {cores_n:4d} cores: {100_000 / rate / 60:7.1f} min "
-              f"({'driver-bound' if rate == n / t_batched else 'core-bound'})")
-
+              f"({'driver-bound' if rate == driver_rate else 'core-bound'})")
 
 if __name__ == "__main__":
     main()

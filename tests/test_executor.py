@@ -91,3 +91,32 @@ def test_backends_refuse_impossible_settings():
         RayCluster(max_retries=-1)
     with pytest.raises(ValueError, match="cost must have one value per item"):
         run_tasks(double, [1, 2], Local(1), cost=[1.0])
+
+
+class _Terminal:
+    """A stream that says it is a terminal, keeping what is drawn."""
+
+    def __init__(self) -> None:
+        self.text = ""
+
+    def isatty(self) -> bool:
+        return True
+
+    def write(self, s: str) -> None:
+        self.text += s
+
+    def flush(self) -> None:
+        pass
+
+
+def test_the_progress_line_shows_done_failed_and_in_flight_on_a_terminal_only():
+    import io
+
+    term = _Terminal()
+    run_tasks(raise_on_three, list(range(5)), Local(2), stream=term)
+    assert "5/5 takes done, 1 failed, 0 in flight" in term.text
+    assert " in flight" in term.text.split("\r")[1]
+    assert term.text.endswith("\r")  # cleared at the end
+    plain = io.StringIO()
+    run_tasks(double, [1, 2], Local(1), stream=plain)
+    assert plain.getvalue() == ""

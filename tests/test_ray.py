@@ -151,3 +151,16 @@ def test_the_staged_package_imports_without_the_checkout(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
                          text=True, env={**os.environ, "PYTHONPATH": str(tmp_path)}, check=True)
     assert all(line.startswith(str(tmp_path)) for line in out.stdout.split())
+
+
+def test_ctrl_c_cancels_the_tasks_in_flight_and_keeps_what_finished(ray_instance):
+    run_tasks(executor_tasks.double, [1, 2], RayCluster())  # workers up
+    timer = threading.Timer(1.5, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    t0 = time.monotonic()
+    run = run_tasks(executor_tasks.slow, list(range(60)), RayCluster(), batch=False)
+    timer.cancel()
+    assert run.interrupted and time.monotonic() - t0 < 8  # not the 9 s of the whole run
+    done = [i for i, o in enumerate(run.outcomes) if o is not None]
+    assert done and len(done) < 60 and all(run.outcomes[i] == Outcome(i) for i in done)
+    assert run_tasks(executor_tasks.double, [5], RayCluster()).outcomes == (Outcome(10),)

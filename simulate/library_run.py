@@ -158,7 +158,9 @@ def validate_library(files: Sequence[str], roots: Sequence[str], profiles: Mappi
     Returns:
         One report per file, in order, each with its findings worst first.
     """
-    jobs = [TakeJob(f, order, profiles[r].to_dict(), profiles[r].sources, performer, avatar)
+    # One settings object per root: a batch of takes pickles it once.
+    settings = {r: p.to_dict() for r, p in profiles.items()}
+    jobs = [TakeJob(f, order, settings[r], profiles[r].sources, performer, avatar)
             for f, r in zip(files, roots, strict=True)]
     sizes = [_size(f) for f in files]
     run = run_tasks(check_take_job, jobs, backend, prepare=with_data, cost=sizes)

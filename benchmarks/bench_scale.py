@@ -120,7 +120,8 @@ def main() -> None:
         frames = sum(r.frames for r in serial.reports)
         import ray
 
-        _, t_start, _, _ = timed(lambda: ray.init(num_cpus=cores, include_dashboard=False,
+        _, t_start, _, _ = timed(lambda: ray.init(address="local", num_cpus=cores,
+                                               include_dashboard=False,
                                                log_to_driver=False,
                                                logging_level=logging.WARNING))
         run(RayCluster())  # warm the workers (imports, the humanoid) as a long run would

@@ -134,7 +134,8 @@ def connect(backend: RayCluster) -> Any:
     staging = None
     try:
         if backend.address is None:
-            ray.init(num_cpus=backend.num_cpus or os.cpu_count() or 1, **quiet)
+            ray.init(address="local", num_cpus=backend.num_cpus or os.cpu_count() or 1,
+                     **quiet)
         else:
             staging = tempfile.mkdtemp(prefix="gesturelab-ray-")
             env = {"py_modules": [str(staged_package(staging))]}

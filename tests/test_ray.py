@@ -34,7 +34,7 @@ CLIP_NAMES = ("bandai_namco/dataset-1_byebye_normal_001.bvh",
 @pytest.fixture(scope="module")
 def ray_instance():
     ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False,
              logging_level=logging.WARNING)
     ray.cloudpickle.register_pickle_by_value(executor_tasks)  # workers lack tests/ on the path
     yield ray
@@ -164,3 +164,54 @@ def test_ctrl_c_cancels_the_tasks_in_flight_and_keeps_what_finished(ray_instance
     done = [i for i, o in enumerate(run.outcomes) if o is not None]
     assert done and len(done) < 60 and all(run.outcomes[i] == Outcome(i) for i in done)
     assert run_tasks(executor_tasks.double, [5], RayCluster()).outcomes == (Outcome(10),)
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_an_existing_cluster_gets_the_code_shipped_and_gives_the_same_json(tmp_path):
+    """``ray start --head`` (a one-node cluster), then ``validate --ray HOST:PORT`` on it."""
+    import subprocess
+
+    pytest.importorskip("ray")
+    ray_cli = shutil.which("ray", path=os.path.dirname(sys.executable)) or shutil.which("ray")
+    if ray_cli is None:
+        pytest.skip("no ray command")
+    import socket
+    import tempfile
+
+    port = _free_port()
+    temp = tempfile.mkdtemp(prefix="rayt", dir="/tmp")  # short: Ray's sockets live under it
+    head = subprocess.Popen([ray_cli, "start", "--head", "--block", f"--port={port}",
+                             "--num-cpus=1", "--include-dashboard=false",
+                             f"--ray-client-server-port={_free_port()}", f"--temp-dir={temp}"],
+                            cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    try:
+        run = "import sys; from gesturelab.simulate.cli import validate_main; " \
+              "sys.exit(validate_main())"
+        takes = [str(GESTURES / "wave"), str(GESTURES / "b_25")]
+        local = subprocess.run([sys.executable, "-c", run, *takes, "--json", "-"],
+                               capture_output=True, text=True, timeout=120)
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:  # the head takes a few seconds to come up
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.1", port)) == 0:
+                    break
+            assert head.poll() is None, "ray start --head failed"
+            time.sleep(0.5)
+        time.sleep(3)
+        on_cluster = subprocess.run([sys.executable, "-c", run, *takes,
+                                     f"--ray=127.0.0.1:{port}", "--json", "-"],
+                                    cwd=tmp_path, capture_output=True, text=True, timeout=180)
+        assert on_cluster.returncode == local.returncode == 0, on_cluster.stderr
+        assert on_cluster.stdout == local.stdout
+    finally:
+        head.terminate()  # `ray start --block` stops the cluster's processes on SIGTERM
+        head.wait(timeout=60)
+        shutil.rmtree(temp, ignore_errors=True)

@@ -114,6 +114,15 @@ class RunResult(Generic[R]):
     interrupted: bool = False
 
 
+class TasksInterrupted(Exception):  # noqa: N818 - it is what happened, not a failure
+    """Ctrl-C ended a map over tasks; ``results`` has one result per task, in order
+    (for the tasks that did not finish, what the mapper reports them as)."""
+
+    def __init__(self, results: Sequence[object]) -> None:
+        super().__init__(f"interrupted: {len(results)} tasks")
+        self.results = tuple(results)
+
+
 def error_outcome(e: BaseException) -> Outcome:
     """The outcome of a task that raised ``e``: its message for gesturelab's own errors
     (a file, a body, a video that cannot be made), else named as an internal error (a bug)."""
@@ -269,5 +278,6 @@ def _run_alone(fn, item) -> Outcome:
         _end(pool)
 
 
-__all__ = ["WORKER_DIED", "Backend", "Local", "Outcome", "RayCluster", "RunResult", "call",
+__all__ = ["WORKER_DIED", "Backend", "Local", "Outcome", "RayCluster", "RunResult",
+           "TasksInterrupted", "call",
            "error_outcome", "run_tasks"]

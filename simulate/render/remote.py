@@ -20,9 +20,9 @@ from gesturelab.model.gst import QuaternionOrder
 
 from ..executor import Backend, run_tasks
 from ..findings import Finding
-from ..library_run import file_bytes
 from ..report import TakeReport
 from ..settings import Profile, default_profile
+from ..task_map import file_bytes
 from .batch import DEFAULT_SIZE, RenderedTake
 from .exceptions import RenderError
 from .names import output_path, output_stems

@@ -9,31 +9,24 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import replace
 
 from gesturelab.model.exceptions import GestureLabError
 
-from .report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK, TakeReport
-
-
-def _size(text: str) -> tuple[int, int]:
-    from .render.layout import parse_size
-
-    try:
-        return parse_size(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
+from ..report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK
+from .arguments import add_xyzw, quaternion_order, size
+from .backend import add_ray_argument, backend_for, task_map_for
+from .errors import guarded
+from .outputs import existing_files, refuse_render_over_inputs, run_inputs
 
 
 def add_render_arguments(p: argparse.ArgumentParser, *, paths: bool = True) -> None:
     """The flags of ``render`` (``paths=False``: without PATH, for reuse under ``validate``)."""
     if paths:
         p.add_argument("paths", nargs="+", metavar="PATH",
-                       help=".gst files or directories (searched recursively)")
+                       help=".gst takes, .bvh clips, or directories (searched recursively)")
         p.add_argument("--out", metavar="DIR", default="renders",
                        help="folder for the videos and contact sheets (default renders/)")
-        p.add_argument("--xyzw", action="store_true",
-                       help="the files store quaternions as x, y, z, w (default w, x, y, z)")
+        add_xyzw(p)
         p.add_argument("--profile", metavar="FILE",
                        help="settings (TOML) over the default and the library's gesturelab.toml")
         p.add_argument("--performer", metavar="BODY", help="with --avatar: render the take on "
@@ -42,11 +35,10 @@ def add_render_arguments(p: argparse.ArgumentParser, *, paths: bool = True) -> N
                        "bundled name)")
         p.add_argument("--retargeted", metavar="FILE", help="with --performer/--avatar: a third "
                        "panel, this take (from `gesturelab retarget`) on the avatar")
-        from .backends import add_ray_argument
-
         add_ray_argument(p)
-    p.add_argument("--size", type=_size, default=(640, 480), metavar="WxH",
-                   help="frame size in pixels, even numbers (default 640x480)")
+    p.add_argument("--size", type=size, default=(640, 480), metavar="WxH",
+                   help="frame size in pixels, even numbers from 160x120 to 1920x1080 "
+                   "(default 640x480)")
     p.add_argument("--quality", choices=("fast", "high"), default="fast",
                    help="fast (default: no shadows, reflections or multisampling) or high")
 
@@ -57,91 +49,51 @@ def _print_written(done) -> None:
               f"and {t.sheet}")
 
 
+@guarded()
 def run_render(args: argparse.Namespace) -> int:
     """Validate and render every take; the exit code is the verdict (see the module)."""
     try:
         return _run(args)
-    except GestureLabError as e:
-        print(f"gesturelab: {e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
     except ValueError as e:  # a size or quality passed programmatically
+        if isinstance(e, GestureLabError):
+            raise
         print(f"gesturelab: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .library import discover
-    from .render.gl import choose_backend
-    from .settings import Profile, profile_for
-    from .validation import check_gesture, checking_humanoid, read_take_report, unmodelled_notes
+    from ..render.gl import choose_backend
+    from ..validation import validate_paths
+    from .validate import validation_options
 
     backend = choose_backend()  # fail fast, before validating anything
     if getattr(args, "performer", None) or getattr(args, "avatar", None):
         return _run_side_by_side(args, backend)
-    found = discover(args.paths)
-    order = "xyzw" if getattr(args, "xyzw", False) else "wxyz"
-    for path, why in found.problems:
+    refuse_render_over_inputs("--out", args.out, run_inputs(args.paths))
+    # The same verdicts as validate: every take's checks and the gesture-level ones.
+    run = validate_paths(args.paths, validation_options(args), map_tasks=task_map_for(args))
+    for path, why in run.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
-    if getattr(args, "ray", None) is not None:
-        return _run_on_backend(args, found, order)
-    profiles: dict[str, Profile] = {}
-    by_path: dict[str, Profile] = {}
-    items: list[tuple[TakeReport, object]] = []
-    for f, root in zip(found.files, found.roots, strict=True):
-        if root not in profiles:
-            profiles[root] = profile_for(root, getattr(args, "profile", None))
-        prof = by_path[f] = profiles[root]
-        report, g = read_take_report(f, order=order)
-        if g is None:
-            print(f"gesturelab: {report.error}", file=sys.stderr)
-            items.append((report, None))
-            continue
-        humanoid, body = checking_humanoid(f, prof)
-        findings = check_gesture(g, humanoid, prof)
-        report = replace(report, findings=tuple(findings), profile_sources=prof.sources,
-                         notes=report.notes + body + tuple(unmodelled_notes(g, humanoid)))
-        items.append((report, g))
-    reports = [r for r, _ in items]
-    done = render_validated(items, args, by_path, backend)
-    _print_written(done)
-    if found.problems or any(r.verdict == "unreadable" for r in reports):
-        return EXIT_BAD_INPUT
-    return EXIT_IMPLAUSIBLE if any(t.verdict == "fail" for t in done) else EXIT_OK
-
-
-def _run_on_backend(args: argparse.Namespace, found, order: str) -> int:
-    """``render --ray``: the takes checked, then rendered, as tasks (:mod:`.render.remote`)."""
-    from .backends import backend_for
-    from .library_run import validate_library
-    from .settings import profile_for
-
-    backend = backend_for(args)
-    profiles = {r: profile_for(r, getattr(args, "profile", None))
-                for r in dict.fromkeys(found.roots)}
-    run = validate_library(found.files, found.roots, profiles, backend, order=order,
-                           gestures=False)
     for r in run.reports:
         if r.error is not None:
             print(f"gesturelab: {r.error}", file=sys.stderr)
     if run.interrupted:
-        raise KeyboardInterrupt
-    done = render_validated([(r, None) for r in run.reports], args,
-                            {f: profiles[r] for f, r in zip(found.files, found.roots,
-                                                            strict=True)})
-    _print_written(done)
-    if found.problems or any(r.verdict == "unreadable" for r in run.reports):
+        print("gesturelab: interrupted: no video written", file=sys.stderr)
         return EXIT_BAD_INPUT
-    return EXIT_IMPLAUSIBLE if any(t.verdict == "fail" for t in done) else EXIT_OK
+    done = render_validated(list(zip(run.reports, run.gestures, strict=True)), args,
+                            run.profiles, backend)
+    _print_written(done)
+    return run.exit_code
 
 
 def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
     """``render TAKE --performer P --avatar A [--retargeted R]``: one mp4 per take."""
-    from .checks.limb_length import compare, snapshot
-    from .render.names import output_path, safe_stem
-    from .render.quality import quality
-    from .render.side_by_side import Panel, render_side_by_side
-    from .settings import profile_for
-    from .validation import check_gesture, humanoid_for, read_take_report
+    from ..checks.limb_length import compare, snapshot
+    from ..render.names import output_path, safe_stem
+    from ..render.quality import quality
+    from ..render.side_by_side import Panel, render_side_by_side
+    from ..settings import profile_for
+    from ..validation import check_gesture, humanoid_for, read_take_report
 
     if not (args.performer and args.avatar):
         print("gesturelab: render: --performer and --avatar go together", file=sys.stderr)
@@ -152,7 +104,9 @@ def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
         if retargeted is None:
             print(f"gesturelab: {r.error}", file=sys.stderr)
             return EXIT_BAD_INPUT
-    order = "xyzw" if getattr(args, "xyzw", False) else "wxyz"
+    refuse_render_over_inputs("--out", args.out, [*args.paths, *existing_files(
+        [args.retargeted, args.performer, args.avatar, getattr(args, "profile", None)])])
+    order = quaternion_order(args)
     failed = False
     for path in args.paths:
         report, g = read_take_report(path, order=order)
@@ -190,21 +144,19 @@ def render_validated(items, args: argparse.Namespace, profiles=None, backend: st
     pairs, ``args.render`` (or ``args.out``) the folder, ``args.size`` and
     ``args.quality`` as parsed. Raises what :func:`.render.render_reports` raises.
     """
-    from .render.batch import render_reports
+    from ..render.batch import render_reports
 
     out_dir = getattr(args, "out", None) or getattr(args, "render", None) or "renders"
     if getattr(args, "ray", None) is not None:
-        from .backends import backend_for
-        from .render.remote import render_reports_on
+        from ..render.remote import render_reports_on
 
         return render_reports_on(backend_for(args), [r for r, _ in items], out_dir,
                                  size=tuple(args.size), quality=args.quality,
-                                 profile=profiles or None,
-                                 order="xyzw" if getattr(args, "xyzw", False) else "wxyz",
+                                 profile=profiles or None, order=quaternion_order(args),
                                  avatar=getattr(args, "avatar", None))
     return render_reports(items, out_dir, size=tuple(args.size), quality=args.quality,
                           profile=profiles or None,
-                          order="xyzw" if getattr(args, "xyzw", False) else "wxyz",
+                          order=quaternion_order(args),
                           backend=backend, avatar=getattr(args, "avatar", None))
 
 

@@ -1,11 +1,12 @@
-"""The ``--ray [ADDRESS]`` flag and the backend a command's flags choose (:mod:`.executor`)."""
+"""``--ray [ADDRESS]`` and ``--jobs N``: where a command's takes are checked (:mod:`..executor`)."""
 
 from __future__ import annotations
 
 import argparse
 import re
 
-from .executor import Backend, Local, RayCluster
+from ..executor import Backend, Local, RayCluster
+from ..validation import TaskMap
 
 #: What ``--ray`` without an address means: a local Ray instance sized to this machine.
 LOCAL = "local"
@@ -27,8 +28,8 @@ def add_ray_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ray", nargs="?", const=LOCAL, default=None, type=ray_address,
                    metavar="ADDRESS",
                    help="run the takes as Ray tasks: on a local Ray instance sized to this "
-                   "machine (no ADDRESS), or on an existing cluster (auto, ray://host:port); "
-                   "needs pip install 'gesturelab[ray]'")
+                   "machine (no ADDRESS), or on an existing cluster (auto, ray://host:port, "
+                   "host:port); needs pip install 'gesturelab[ray]'")
 
 
 def backend_for(args: argparse.Namespace) -> Backend:
@@ -39,11 +40,18 @@ def backend_for(args: argparse.Namespace) -> Backend:
     """
     address = getattr(args, "ray", None)
     if address is not None:
-        from .ray_backend import require_ray
+        from ..ray_backend import require_ray
 
         require_ray()
         return RayCluster(address=None if address == LOCAL else address)
     return Local(getattr(args, "jobs", 1) or 1)
 
 
-__all__ = ["LOCAL", "add_ray_argument", "backend_for", "ray_address"]
+def task_map_for(args: argparse.Namespace) -> TaskMap:
+    """The :data:`~..validation.TaskMap` of the command's ``--ray`` / ``--jobs``."""
+    from ..task_map import task_map
+
+    return task_map(backend_for(args))
+
+
+__all__ = ["LOCAL", "add_ray_argument", "backend_for", "ray_address", "task_map_for"]

@@ -1,0 +1,73 @@
+"""The task maps of a validation run on a backend: ``validate_paths(..., map_tasks=...)``.
+
+:func:`task_map` turns a backend (:mod:`.executor`: this process, a local
+process pool, Ray) into the :data:`~.validation.TaskMap` that the one
+validation service (:func:`.validation.validate_paths`) runs
+:func:`~.validation.check_take` with. The driver reads each take's bytes just
+before sending it (:class:`~.validation.TakeTask` ``data``), so workers need
+no shared filesystem; files are batched by size on Ray. Every take gets its
+result: a task that raised, or whose worker died (after Ray's retries, or run
+again alone in a local pool), is that take's error; after Ctrl-C the takes not
+checked say so, and the map raises :class:`~.executor.TasksInterrupted` with
+every result.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from pathlib import Path
+
+from gesturelab.model.gesture import Gesture
+
+from .executor import Backend, Outcome, TasksInterrupted, run_tasks
+from .report import TakeReport
+from .validation import TakeTask, TaskMap
+
+#: The error of a take that was not checked because the run was interrupted.
+NOT_CHECKED = "expected the take to be checked, found the run interrupted (Ctrl-C) before it was"
+
+
+def file_bytes(path: str) -> bytes | None:
+    """The file's content, or None when it cannot be read (the reader then says why)."""
+    try:
+        return Path(path).read_bytes()
+    except OSError:
+        return None
+
+
+def with_data(task: TakeTask) -> TakeTask:
+    """The task with its file's bytes (on the driver, just before it is sent)."""
+    return replace(task, data=file_bytes(task.path))
+
+
+def _size(path: str) -> float:
+    try:
+        return float(Path(path).stat().st_size)
+    except OSError:
+        return 1.0
+
+
+def _failed(task: TakeTask, outcome: Outcome | None) -> tuple[TakeReport, None]:
+    why = NOT_CHECKED if outcome is None else outcome.error
+    return TakeReport(path=task.path, error=f"{task.path}: {why}",
+                      profile_sources=task.sources), None
+
+
+def task_map(backend: Backend) -> TaskMap:
+    """The map that runs a validation's take tasks on ``backend`` (see the module)."""
+
+    def run(fn: Callable[[TakeTask], tuple[TakeReport, Gesture | None]],
+            tasks: Sequence[TakeTask]) -> list[tuple[TakeReport, Gesture | None]]:
+        done = run_tasks(fn, tasks, backend, prepare=with_data,
+                         cost=[_size(t.path) for t in tasks])
+        results = [o.value if o is not None and o.ok else _failed(t, o)
+                   for t, o in zip(tasks, done.outcomes, strict=True)]
+        if done.interrupted:
+            raise TasksInterrupted(results)
+        return results  # type: ignore[return-value]
+
+    return run
+
+
+__all__ = ["NOT_CHECKED", "file_bytes", "task_map", "with_data"]

@@ -5,9 +5,11 @@ process pool, Ray) into the :data:`~.validation.TaskMap` that the one
 validation service (:func:`.validation.validate_paths`) runs
 :func:`~.validation.check_take` with. The driver reads each take's bytes just
 before sending it (:class:`~.validation.TakeTask` ``data``), so workers need
-no shared filesystem; files are batched by size on Ray. Every take gets its
-result: a task that raised, or whose worker died (after Ray's retries, or run
-again alone in a local pool), is that take's error; after Ctrl-C the takes not
+no shared filesystem; files are batched by size on Ray. Each gesture of
+several takes is a task of its own (its takes, with their findings, and its
+blend grid). Every take gets its result: a task that raised, or whose worker
+died (after Ray's retries, or run again alone in a local pool), is that take's
+error (or that gesture's, on its first take); after Ctrl-C the takes not
 checked say so, and the map raises :class:`~.executor.TasksInterrupted` with
 every result.
 """
@@ -18,11 +20,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
 
-from gesturelab.model.gesture import Gesture
-
 from .executor import Backend, Outcome, TasksInterrupted, run_tasks
 from .report import TakeReport
-from .validation import TakeTask, TaskMap
+from .validation import GestureTask, TakeTask, TaskMap, gesture_error
 
 #: The error of a take that was not checked because the run was interrupted.
 NOT_CHECKED = "expected the take to be checked, found the run interrupted (Ctrl-C) before it was"
@@ -48,24 +48,35 @@ def _size(path: str) -> float:
         return 1.0
 
 
-def _failed(task: TakeTask, outcome: Outcome | None) -> tuple[TakeReport, None]:
-    why = NOT_CHECKED if outcome is None else outcome.error
+def _failed(task: TakeTask | GestureTask, outcome: Outcome | None) -> object:
+    """The result of a task that did not finish (worker dead, run interrupted)."""
+    why = NOT_CHECKED if outcome is None else str(outcome.error)
+    if isinstance(task, GestureTask):
+        return gesture_error(task, why if outcome is not None else "the run was interrupted")
     return TakeReport(path=task.path, error=f"{task.path}: {why}",
                       profile_sources=task.sources), None
 
 
 def task_map(backend: Backend) -> TaskMap:
-    """The map that runs a validation's take tasks on ``backend`` (see the module)."""
+    """The map that runs a validation's tasks on ``backend`` (see the module).
 
-    def run(fn: Callable[[TakeTask], tuple[TakeReport, Gesture | None]],
-            tasks: Sequence[TakeTask]) -> list[tuple[TakeReport, Gesture | None]]:
-        done = run_tasks(fn, tasks, backend, prepare=with_data,
-                         cost=[_size(t.path) for t in tasks])
+    Take tasks (:class:`~.validation.TakeTask`) get their file's bytes on the
+    driver and are batched by size; gesture tasks (:class:`~.validation.GestureTask`)
+    carry their takes and are one task each.
+    """
+
+    def run(fn: Callable, tasks: Sequence) -> list:
+        takes = bool(tasks) and isinstance(tasks[0], TakeTask)
+        if takes:
+            done = run_tasks(fn, tasks, backend, prepare=with_data,
+                             cost=[_size(t.path) for t in tasks])
+        else:
+            done = run_tasks(fn, tasks, backend, batch=False, label="gestures")
         results = [o.value if o is not None and o.ok else _failed(t, o)
                    for t, o in zip(tasks, done.outcomes, strict=True)]
         if done.interrupted:
             raise TasksInterrupted(results)
-        return results  # type: ignore[return-value]
+        return results
 
     return run
 

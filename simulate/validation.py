@@ -326,19 +326,78 @@ def validate_paths(paths: Sequence[str | os.PathLike[str]],
     reports = [r for r, _ in results]
     gestures = [g for _, g in results]
     if options.gesture_checks and not interrupted:
-        reports = with_gesture_findings(reports, gestures, found.roots, by_root, options)
+        try:
+            reports = with_gesture_findings(reports, gestures, found.roots, by_root, options,
+                                            map_tasks=map_tasks)
+        except TasksInterrupted:
+            interrupted = True  # the takes' own verdicts stand; no gesture's is complete
     return Validation(tuple(reports), tuple(gestures), by_path, found.problems, interrupted)
+
+
+@dataclass(frozen=True)
+class GestureTask:
+    """One gesture's takes, checked together: everything a worker process needs (picklable).
+
+    Attributes:
+        name: the gesture's name.
+        paths: its takes' files, in the library's order.
+        takes: the takes, parallel to ``paths``.
+        take_findings: each take's own findings, parallel to ``paths``.
+        profile: the settings as plain dicts; ``sources`` the files they came from.
+        avatar: the body profile blends are checked on (None: the settings' ``[avatar]``).
+        blend_grid: sample points per parameter of blend-space validation (0: off).
+    """
+
+    name: str
+    paths: tuple[str, ...]
+    takes: tuple[Gesture, ...]
+    take_findings: tuple[tuple[Finding, ...], ...]
+    profile: dict[str, dict[str, Any]]
+    sources: tuple[str, ...]
+    avatar: str | None
+    blend_grid: int
+
+
+def gesture_error(task: GestureTask, why: str) -> dict[str, list[Finding]]:
+    """The result of a gesture that could not be checked: an error on its first take."""
+    return {task.paths[0]: [Finding(
+        check="consistency", severity="error", where=task.name, first_frame=0, last_frame=0,
+        value=0.0, limit=0.0, unit="",
+        message=f"gesture {task.name!r} could not be checked as a whole: {why}")]}
+
+
+def check_gesture_task(task: GestureTask) -> dict[str, list[Finding]]:
+    """Run the gesture-level checks on one gesture; path -> findings (worst first).
+
+    Never raises for the gesture's own problems: a failure inside a check is an
+    error finding on its first take (``GESTURELAB_DEBUG=1`` raises it instead).
+    """
+    profile = Profile.from_dict(task.profile, task.sources)
+    try:
+        ctx = GestureContext(task.name, task.paths, task.takes, profile,
+                             humanoid_for(profile, task.avatar), blend_grid=task.blend_grid,
+                             take_findings=dict(zip(task.paths, task.take_findings,
+                                                    strict=True)))
+        return run_gesture_checks(ctx)
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as e:  # noqa: BLE001 - one gesture's failure is that gesture's error
+        if os.environ.get("GESTURELAB_DEBUG"):
+            raise
+        return gesture_error(task, f"{type(e).__name__}: {e}")
 
 
 def with_gesture_findings(reports: Sequence[TakeReport], gestures: Sequence[Gesture | None],
                           roots: Sequence[str], profiles: dict[str, Profile],
-                          options: ValidationOptions) -> list[TakeReport]:
+                          options: ValidationOptions, *,
+                          map_tasks: Callable = serial_map) -> list[TakeReport]:
     """Reports with the gesture-level findings (``consistency``, ``blend``) added.
 
     Takes are grouped by library root (each root has its own settings); within a
     root, takes sharing a name are one gesture. Gestures of one take give nothing.
+    Each gesture is one :class:`GestureTask`, run with ``map_tasks`` (as the takes).
     """
-    extra: dict[str, list[Finding]] = {}
+    tasks: list[GestureTask] = []
     by_root: dict[str, list[int]] = {}
     for i, root in enumerate(roots):
         by_root.setdefault(root, []).append(i)
@@ -351,15 +410,21 @@ def with_gesture_findings(reports: Sequence[TakeReport], gestures: Sequence[Gest
         profile = profiles[root]
         grid = (int(profile["blend"]["grid_points"]) if options.blend_grid is None
                 else int(options.blend_grid))
-        humanoid = humanoid_for(profile, options.avatar)
         findings = {reports[i].path: reports[i].findings for i in idx}
+        settings = profile.to_dict()
         for name, members in group_by_gesture(taken).items():  # type: ignore[arg-type]
             if len(members) < 2:
                 continue
-            ctx = GestureContext(name, [p for p, _ in members], [g for _, g in members],
-                                 profile, humanoid, blend_grid=grid, take_findings=findings)
-            for path, fs in run_gesture_checks(ctx).items():
-                extra.setdefault(path, []).extend(fs)
+            paths = tuple(p for p, _ in members)
+            tasks.append(GestureTask(name, paths, tuple(g for _, g in members),
+                                     tuple(tuple(findings[p]) for p in paths), settings,
+                                     profile.sources, options.avatar, grid))
+    if not tasks:
+        return list(reports)
+    extra: dict[str, list[Finding]] = {}
+    for found in map_tasks(check_gesture_task, tasks):
+        for path, fs in found.items():
+            extra.setdefault(path, []).extend(fs)
     out = []
     for r in reports:
         more = extra.get(r.path)
@@ -407,7 +472,8 @@ def validate_take(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz
     return check_take(TakeTask(path, profile.to_dict(), profile.sources, opts))
 
 
-__all__ = ["TAKE_CHECKS", "TakeTask", "Validation", "ValidationOptions", "check_gesture",
-           "check_take", "checking_humanoid", "humanoid_for", "performer_humanoid",
-           "read_take_report", "serial_map", "unmodelled_notes", "validate_file", "validate_gesture",
+__all__ = ["TAKE_CHECKS", "GestureTask", "TakeTask", "Validation", "ValidationOptions",
+           "check_gesture", "check_gesture_task", "check_take", "checking_humanoid",
+           "gesture_error", "humanoid_for", "performer_humanoid", "read_take_report",
+           "serial_map", "unmodelled_notes", "validate_file", "validate_gesture",
            "validate_paths", "validate_take", "with_gesture_findings"]

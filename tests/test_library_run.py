@@ -71,6 +71,21 @@ def test_jobs_give_the_same_json_as_one_process_with_gesture_checks(tmp_path):
     assert "blend" in checks  # the gesture-level checks ran as tasks too
 
 
+def test_a_gesture_whose_checks_fail_is_an_error_on_its_first_take_not_the_runs():
+    from gesturelab.model.gst import read_gst
+    from gesturelab.simulate.settings import default_profile
+    from gesturelab.simulate.validation import GestureTask, check_gesture_task
+
+    paths = tuple(str(p) for p in sorted((GESTURES / "b_25").glob("*.gst")))
+    takes = tuple(read_gst(p).gesture for p in paths)
+    profile = default_profile()
+    task = GestureTask("b_25", paths, takes, ((),), profile.to_dict(), profile.sources, None, 0)
+    found = check_gesture_task(task)  # one findings entry for four takes: a bug, caught
+    assert list(found) == [paths[0]]
+    (f,) = found[paths[0]]
+    assert f.severity == "error" and "'b_25' could not be checked as a whole" in f.message
+
+
 def test_ctrl_c_reports_what_finished_and_exits_2(tmp_path):
     """SIGINT to a running ``validate --jobs 2``: the finished takes reported, the rest named."""
     import os

@@ -5,8 +5,9 @@
 The library is the sample takes (wave, beat, point, the four sweeps: 144-261
 frames, 2.9-5.2 s at 50 Hz) copied to N files, each under a name of its own
 (so that no gesture-level check runs: this measures the take tasks). Every
-run goes through :func:`gesturelab.simulate.library_run.validate_library`,
-the code ``validate`` runs, and must give the same reports.
+run goes through :func:`gesturelab.simulate.validation.validate_paths` with
+the task map of its backend (:mod:`gesturelab.simulate.task_map`), the code
+``validate`` runs, and must give the same reports.
 
 Reported, as ratios against the baselines measured in this run:
 
@@ -37,8 +38,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from gesturelab.simulate.executor import Local, RayCluster, run_tasks  # noqa: E402
-from gesturelab.simulate.library_run import TakeJob, validate_library, with_data  # noqa: E402
 from gesturelab.simulate.settings import default_profile  # noqa: E402
+from gesturelab.simulate.task_map import task_map, with_data  # noqa: E402
+from gesturelab.simulate.validation import TakeTask, ValidationOptions, check_take, validate_paths  # noqa: E402
 
 SOURCES = ["wave/wave.gst", "beat/beat.gst", "point/point.gst", "b_25/sweep_fast_big.gst",
            "b_25/sweep_fast_small.gst", "b_25/sweep_slow_big.gst", "b_25/sweep_slow_small.gst"]
@@ -58,7 +60,7 @@ def make_library(root: Path, n: int) -> list[str]:
     return files
 
 
-def do_nothing(job: TakeJob) -> int:
+def do_nothing(job: TakeTask) -> int:
     """A task that does no work: what the driver and the scheduler cost alone."""
     return 0 if job.data is None else len(job.data) & 0
 
@@ -109,12 +111,10 @@ def main() -> None:
     profile = default_profile()
     with tempfile.TemporaryDirectory(prefix="bench-scale-") as tmp:
         files = make_library(Path(tmp), n)
-        roots = [tmp] * n
-        profiles = {tmp: profile}
         frames = 0
 
         def run(backend):
-            return validate_library(files, roots, profiles, backend)
+            return validate_paths([tmp], ValidationOptions(), map_tasks=task_map(backend))
 
         serial, t1, c1, _ = timed(lambda: run(Local(1)))
         frames = sum(r.frames for r in serial.reports)
@@ -136,10 +136,11 @@ def main() -> None:
         assert on_ray.reports == pool.reports == serial.reports, "the backends disagree"
         assert all(r.error is None for r in serial.reports)
 
-        jobs = [TakeJob(f, "wxyz", profile.to_dict(), profile.sources) for f in files]
+        jobs = [TakeTask(f, profile.to_dict(), profile.sources, ValidationOptions())
+                for f in files]
         sizes = [float(Path(f).stat().st_size) for f in files]
         sent = sum(len(pickle.dumps(with_data(j))) for j in jobs) / n
-        back = sum(len(pickle.dumps(r)) for r in serial.reports) / n
+        back = sum(len(pickle.dumps(check_take(with_data(j)))) for j in jobs[:50]) / min(n, 50)
         _, t_batched, c_batched, _ = timed(lambda: run_tasks(do_nothing, jobs, RayCluster(),
                                                           prepare=with_data, cost=sizes))
         _, t_single, c_single, _ = timed(lambda: run_tasks(do_nothing, jobs, RayCluster(),
@@ -167,7 +168,7 @@ def main() -> None:
           f"wall time]")
     print("cluster cost model (tasks are independent; the driver reads, sends, collects):")
     print(f"  data per take: {sent / 1000:.1f} kB sent (the job and its file), "
-          f"{back / 1000:.1f} kB back (its report)")
+          f"{back / 1000:.1f} kB back (its report and the take, for the gesture checks)")
     print(f"  driver CPU during the Ray run: {driver_cpu / n * 1000:.2f} ms per take "
           f"({driver_cpu / tr * 100:.0f} % of one core)")
     driver_rate = n / driver_cpu  # takes per second one driver core can read, send, collect

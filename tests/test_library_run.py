@@ -9,6 +9,7 @@ from xml.etree import ElementTree as ET
 import numpy as np
 import pytest
 from conftest import GESTURES
+from executor_tasks import children
 from gesturelab.simulate.cli import validate_main
 from test_bvh_body import _scaled
 from test_bvh_synthetic import synthetic_bvh
@@ -104,7 +105,10 @@ def test_ctrl_c_reports_what_finished_and_exits_2(tmp_path):
                           "--json", str(tmp_path / "r.json")],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          env={**os.environ, "PYTHONUNBUFFERED": "1"})
-    time.sleep(5)
+    deadline = time.monotonic() + 120
+    while not children(p.pid) and time.monotonic() < deadline:  # the pool is up: checking
+        time.sleep(0.05)
+    time.sleep(1.0)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
     assert p.returncode == 2, err

@@ -14,6 +14,7 @@ from gesturelab.model.exceptions import GestureLabError
 
 from ..report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK
 from .arguments import add_xyzw, quaternion_order, size
+from .backend import add_ray_argument, backend_for, task_map_for
 from .errors import guarded
 from .outputs import existing_files, refuse_render_over_inputs, run_inputs
 
@@ -34,6 +35,7 @@ def add_render_arguments(p: argparse.ArgumentParser, *, paths: bool = True) -> N
                        "bundled name)")
         p.add_argument("--retargeted", metavar="FILE", help="with --performer/--avatar: a third "
                        "panel, this take (from `gesturelab retarget`) on the avatar")
+        add_ray_argument(p)
     p.add_argument("--size", type=size, default=(640, 480), metavar="WxH",
                    help="frame size in pixels, even numbers from 160x120 to 1920x1080 "
                    "(default 640x480)")
@@ -69,12 +71,15 @@ def _run(args: argparse.Namespace) -> int:
         return _run_side_by_side(args, backend)
     refuse_render_over_inputs("--out", args.out, run_inputs(args.paths))
     # The same verdicts as validate: every take's checks and the gesture-level ones.
-    run = validate_paths(args.paths, validation_options(args))
+    run = validate_paths(args.paths, validation_options(args), map_tasks=task_map_for(args))
     for path, why in run.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
     for r in run.reports:
         if r.error is not None:
             print(f"gesturelab: {r.error}", file=sys.stderr)
+    if run.interrupted:
+        print("gesturelab: interrupted: no video written", file=sys.stderr)
+        return EXIT_BAD_INPUT
     done = render_validated(list(zip(run.reports, run.gestures, strict=True)), args,
                             run.profiles, backend)
     _print_written(done)
@@ -142,6 +147,13 @@ def render_validated(items, args: argparse.Namespace, profiles=None, backend: st
     from ..render.batch import render_reports
 
     out_dir = getattr(args, "out", None) or getattr(args, "render", None) or "renders"
+    if getattr(args, "ray", None) is not None:
+        from ..render.remote import render_reports_on
+
+        return render_reports_on(backend_for(args), [r for r, _ in items], out_dir,
+                                 size=tuple(args.size), quality=args.quality,
+                                 profile=profiles or None, order=quaternion_order(args),
+                                 avatar=getattr(args, "avatar", None))
     return render_reports(items, out_dir, size=tuple(args.size), quality=args.quality,
                           profile=profiles or None,
                           order=quaternion_order(args),

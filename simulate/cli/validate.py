@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 from ..escapes import printable
@@ -19,6 +18,7 @@ from .arguments import (
     quaternion_order,
     whole_number,
 )
+from .backend import add_ray_argument, task_map_for
 from .errors import guarded
 from .outputs import refuse_overwrite, refuse_render_over_inputs, run_inputs
 
@@ -40,6 +40,7 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--jobs", type=whole_number(1, MAX_JOBS, "a number of jobs"), default=1,
                    metavar="N", help=f"validate in N parallel processes (default 1, at most "
                    f"{MAX_JOBS})")
+    add_ray_argument(p)
     p.add_argument("--blend-grid", type=blend_grid, default=None, metavar="N",
                    help="for gestures of several takes: check blends at N points per parameter "
                    f"(default: the settings' [blend] grid_points, 5; 0 turns it off; at most "
@@ -61,18 +62,6 @@ def add_info_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("paths", nargs="+", metavar="PATH",
                    help=".gst takes, .bvh clips, or directories (searched recursively for both)")
     add_xyzw(p)
-
-
-def _process_pool_map(jobs: int):
-    """A :data:`~.validation.TaskMap` over ``jobs`` local processes (order kept)."""
-    def run(fn, tasks):
-        if jobs <= 1 or len(tasks) < 2:
-            return [fn(t) for t in tasks]
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=min(jobs, len(tasks), os.cpu_count() or 1)) as ex:
-            return list(ex.map(fn, tasks))
-    return run
 
 
 def validation_options(args: argparse.Namespace) -> ValidationOptions:
@@ -112,10 +101,12 @@ def run_validate(args: argparse.Namespace) -> int:
     inputs = run_inputs(args.paths, also=[args.profile, args.performer, args.avatar])
     refuse_overwrite({"--json": args.json, "--junit": args.junit}, inputs)
     refuse_render_over_inputs("--render", args.render, inputs)
-    run = validate_paths(args.paths, validation_options(args),
-                         map_tasks=_process_pool_map(args.jobs))
+    run = validate_paths(args.paths, validation_options(args), map_tasks=task_map_for(args))
     for path, why in run.problems:
         print(f"gesturelab: {printable(path)}: {why}", file=sys.stderr)
+    if run.interrupted:
+        print("gesturelab: interrupted: the takes not checked are reported as such",
+              file=sys.stderr)
     reports = list(run.reports)
     if args.format == "github" or args.json or args.junit:
         from ..output import github_annotations, to_json, to_junit
@@ -133,7 +124,7 @@ def run_validate(args: argparse.Namespace) -> int:
         for line in format_severity_notes(reports):
             print(line, file=report_to)
         print(format_summary(reports), file=report_to)
-    if args.render is not None:
+    if args.render is not None and not run.interrupted:
         from .render import render_validated
 
         render_validated(list(zip(reports, run.gestures, strict=True)), args, run.profiles)

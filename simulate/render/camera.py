@@ -76,6 +76,27 @@ class CameraPose:
         """The camera's position (3,) [m]."""
         return np.asarray(self.lookat) - self.distance * self.axes()[0]
 
+    def project(self, points: np.ndarray, aspect: float, fovy_deg: float) -> np.ndarray:
+        """Where world points appear in this camera's picture.
+
+        Args:
+            points: shape (k, 3) [m].
+            aspect: the picture's width / height.
+            fovy_deg: vertical field of view [deg].
+
+        Returns:
+            shape (k, 2): x to the right and y up, -1 to 1 across the picture
+            (outside it beyond); NaN for points behind the camera.
+        """
+        fwd, right, up = self.axes()
+        p = np.atleast_2d(np.asarray(points, dtype=np.float64)) - self.eye
+        depth = p @ fwd
+        ty = math.tan(math.radians(fovy_deg) / 2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = np.stack([(p @ right) / (depth * ty * aspect), (p @ up) / (depth * ty)], axis=1)
+        out[depth <= 1e-9] = np.nan
+        return out
+
     def to_mjv(self) -> mujoco.MjvCamera:
         """As a ``mujoco.MjvCamera`` of type free."""
         cam = mujoco.MjvCamera()
@@ -147,3 +168,54 @@ def fit_camera(extent: Extent, aspect: float, fovy_deg: float = 45.0, *,
     need = np.maximum(np.abs(x) / tx, np.abs(y) / ty) - z
     distance = float(max(need.max(), 0.1))
     return CameraPose(pose.lookat, distance, azimuth, elevation)
+
+
+class ViewFit:
+    """The nearest camera from a fixed direction that shows every point fed to it.
+
+    Points are fed frame by frame (nothing is kept but four maxima), and the
+    picture is centred on what they span as the camera sees it (perspective
+    included), so a box deep along the line of sight does not make the
+    figure small the way fitting its corners would.
+
+    Args:
+        azimuth: viewing azimuth [deg].
+        elevation: viewing elevation [deg].
+        aspect: image width / height.
+        fovy_deg: vertical field of view [deg].
+        fill: fraction of the half field of view the points may use, in (0, 1].
+    """
+
+    def __init__(self, azimuth: float, elevation: float, aspect: float, fovy_deg: float = 45.0,
+                 fill: float = FILL) -> None:
+        if not 0 < fill <= 1:
+            raise ValueError(f"fill must be in (0, 1], got {fill}")
+        self.azimuth, self.elevation = azimuth, elevation
+        fwd, right, up = CameraPose((0.0, 0.0, 0.0), 1.0, azimuth, elevation).axes()
+        self._axes = np.stack([right, up, fwd])  # (3, 3): rows right, up, forward
+        self._ty = math.tan(math.radians(fovy_deg) / 2) * fill
+        self._tx = self._ty * aspect
+        self._a = np.full(4, -np.inf)  # max of x/tx - z, -x/tx - z, y/ty - z, -y/ty - z
+        self._zlo, self._zhi = np.inf, -np.inf
+
+    def add(self, points: np.ndarray) -> None:
+        """Points that must be in the picture, shape (k, 3), world coordinates [m]."""
+        c = np.asarray(points, dtype=np.float64).reshape(-1, 3) @ self._axes.T
+        if not len(c):
+            return
+        x, y, z = c[:, 0] / self._tx, c[:, 1] / self._ty, c[:, 2]
+        self._a = np.maximum(self._a, [(x - z).max(), (-x - z).max(), (y - z).max(),
+                                       (-y - z).max()])
+        self._zlo, self._zhi = min(self._zlo, z.min()), max(self._zhi, z.max())
+
+    def pose(self) -> CameraPose:
+        """The camera: looking at the centre of what the points span, as near as they allow."""
+        if not np.isfinite(self._a).all():
+            raise ValueError("no points to fit a camera to")
+        a1, a2, a3, a4 = self._a
+        u, v = (a1 - a2) / 2, (a3 - a4) / 2  # centre / t in the picture plane
+        cz = 0.5 * (self._zlo + self._zhi)
+        distance = max(cz + max(a1 - u, a3 - v), 0.1)
+        lookat = self._axes.T @ np.array([u * self._tx, v * self._ty, cz])
+        return CameraPose(tuple(lookat.tolist()), float(distance),  # type: ignore[arg-type]
+                          self.azimuth, self.elevation)

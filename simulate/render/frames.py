@@ -4,6 +4,12 @@
 runs (closed when it ends or is closed) and yields one new (height, width, 3)
 uint8 array per frame, so a long take is never all in memory. Encoding them
 is a separate step (:mod:`.video`).
+
+Each frame is one offscreen image: the panels of the view (:mod:`.views`,
+each its own viewport of one scene, updated once per frame) and, while a
+finding is active, its close-up (:mod:`.inset`) in a corner, read back with
+one ``mjr_readPixels``; the rings, the inset's border and label and the
+caption strip are drawn on the array.
 """
 
 from __future__ import annotations
@@ -17,68 +23,140 @@ from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
-from .camera import CameraPose, fit_camera, take_extent
+from .camera import CameraPose
+from .framing import frame_take
 from .gl import OffscreenContext
 from .highlight import colours_for, highlight_states
+from .inset import (Focus, draw_ring, focus_of, inset_corner, inset_label,
+                    inset_schedule, inset_size, ring_offsets, severity_rgb)
 from .layout import Layout
 from .overlay import Caption, Overlay
 from .quality import QUALITIES, RenderQuality, apply_scene_flags, render_model
+from .views import (AZIMUTHS_DEG, DEFAULT_VIEW, ELEVATION_DEG, Panel, ViewName, panel_columns,
+                    view_panels)
 
-
-#: Vertical field of view of the take's camera [deg].
+#: Vertical field of view of the take's cameras [deg].
 FOVY_DEG = 45.0
+#: Colours of the ring around a finding's point: a white ring in a dark outline.
+RING_RGB, RING_OUTLINE_RGB = (255, 255, 255), (20, 20, 24)
+
+
+def take_panels(humanoid: Humanoid, qpos: np.ndarray, layout: Layout,
+                view: ViewName = DEFAULT_VIEW) -> tuple[Panel, ...]:
+    """The panels of ``view`` and their fixed cameras for a take (see :mod:`.views`).
+
+    Args:
+        humanoid: the humanoid the take plays on.
+        qpos: joint positions per frame, shape (frames, nq).
+        layout: the frame layout (the 3D view's size).
+        view: ``front``, ``side`` or ``both``.
+    """
+    w, vh = layout.width, layout.view_height
+    aspect = panel_columns(view, w)[0][2] / vh
+    framing = frame_take(humanoid, qpos, aspect, FOVY_DEG, AZIMUTHS_DEG, ELEVATION_DEG)
+    return view_panels(view, framing, w, vh)
 
 
 def take_camera(humanoid: Humanoid, qpos: np.ndarray, layout: Layout) -> CameraPose:
-    """The fixed camera that keeps the whole take in the view of ``layout``.
+    """The fixed front camera that keeps the moving part of the take in the view of ``layout``.
 
     Args:
         humanoid: the humanoid the take plays on.
         qpos: joint positions per frame, shape (frames, nq).
         layout: the frame layout (the view's aspect ratio).
     """
-    extent = take_extent(humanoid.model, qpos)
-    return fit_camera(extent, layout.width / layout.view_height, FOVY_DEG)
+    return take_panels(humanoid, qpos, layout, "front")[0].camera
+
+
+def to_pixels(panel: Panel, points: np.ndarray, view_height: int) -> np.ndarray:
+    """World points (k, 3) [m] as pixels (k, 2) (x right, y down) of the 3D view, in ``panel``."""
+    xy = panel.camera.project(points, panel.aspect, FOVY_DEG)
+    return np.stack([panel.x + (xy[:, 0] + 1) * 0.5 * panel.width,
+                     (1 - xy[:, 1]) * 0.5 * view_height], axis=1)
+
+
+class _CloseUps:
+    """The close-ups of a take's findings: which shows when, where, with what label."""
+
+    def __init__(self, findings: Sequence[Finding], humanoid: Humanoid, qpos: np.ndarray,
+                 panels: Sequence[Panel], width: int, view_height: int) -> None:
+        n = qpos.shape[0]
+        self.findings = tuple(findings)
+        self.focuses: list[Focus | None] = [focus_of(f, humanoid) for f in self.findings]
+        self.schedule = inset_schedule(self.findings, self.focuses, n)
+        self.size = inset_size(view_height, width)
+        self.corner: dict[int, tuple[int, int]] = {}
+        self.label: dict[int, np.ndarray] = {}
+        data = mujoco.MjData(humanoid.model)
+        for i in np.unique(self.schedule[self.schedule >= 0]).tolist():
+            frames = np.flatnonzero(self.schedule == i)
+            focus, body = [], []
+            for k in frames[np.linspace(0, len(frames) - 1, min(len(frames), 8)).astype(int)]:
+                data.qpos[:] = qpos[k]
+                mujoco.mj_kinematics(humanoid.model, data)
+                p = self.focuses[i].point(data)[None]  # type: ignore[union-attr]
+                geoms = data.geom_xpos[humanoid.model.geom_bodyid != 0]
+                focus += [to_pixels(panel, p, view_height) for panel in panels]
+                body += [to_pixels(panel, geoms, view_height) for panel in panels]
+            worst = self.findings[i].worst_frame
+            data.qpos[:] = qpos[worst if worst is not None and 0 <= worst < n else frames[0]]
+            mujoco.mj_kinematics(humanoid.model, data)
+            self.focuses[i] = self.focuses[i].facing_bend(humanoid.model, data)  # type: ignore[union-attr]
+            self.corner[i] = inset_corner(np.concatenate(focus), np.concatenate(body), width,
+                                          view_height, self.size)
+            self.label[i] = inset_label(self.findings[i], self.size)
+        self.active = [tuple(j for j, f in enumerate(self.findings)
+                             if self.focuses[j] is not None and f.first_frame <= k <= f.last_frame)
+                       for k in range(n)] if any(self.focuses) else [()] * n
 
 
 def render_frames(gesture: Gesture, humanoid: Humanoid, findings: Sequence[Finding] = (), *,
                   layout: Layout, quality: RenderQuality = QUALITIES["fast"],
-                  verdict: str = "pass", backend: str | None = None) -> Iterator[np.ndarray]:
+                  verdict: str = "pass", backend: str | None = None,
+                  view: ViewName = DEFAULT_VIEW, close_up: bool = True) -> Iterator[np.ndarray]:
     """Render every frame of a take.
 
     Args:
         gesture: the take.
         humanoid: the humanoid to pose (joints it lacks are left at rest).
         findings: the take's findings; their segments are drawn in the error or
-            warning colour during their frames, and the timeline marks them.
+            warning colour during their frames, the point each is about is
+            ringed, and the timeline marks them.
         layout: frame size and rows.
         quality: the render preset.
         verdict: what the caption says (``pass``, ``fail``).
         backend: the OpenGL backend (default: chosen automatically).
+        view: ``front``, ``side`` or ``both`` (two panels), see :mod:`.views`.
+        close_up: show the close-up inset of the active finding (:mod:`.inset`).
 
     Yields:
         One frame per take frame, shape (layout.height, layout.width, 3), uint8.
 
     Raises:
         GLUnavailableError: no offscreen OpenGL context could be made.
+        ValueError: an unknown view.
     """
     qpos = humanoid.qpos(gesture.joints, gesture.rotations)
     n = qpos.shape[0]
     w, vh = layout.width, layout.view_height
     model = render_model(humanoid.model, quality, w, vh)
     model.vis.global_.fovy = FOVY_DEG
-    pose = take_camera(humanoid, qpos, layout)
+    panels = take_panels(humanoid, qpos, layout, view)
     states = highlight_states(findings, humanoid, n)
+    close = _CloseUps(findings, humanoid, qpos, panels, w, vh) if close_up else None
     base_rgba = np.array(model.geom_rgba, copy=True)
     overlay = Overlay(layout, Caption.of(gesture.name, gesture.parameters, verdict, n,
                                          gesture.framerate), findings)
+    radius = max(6, round(0.035 * vh))
+    ring, outline = ring_offsets(radius, 2), ring_offsets(radius + 1, 4)
     data = mujoco.MjData(model)
     with OffscreenContext(model, w, vh, backend) as ctx:
         scene = mujoco.MjvScene(model, maxgeom=model.ngeom + 64)
         apply_scene_flags(scene, quality)
         option = mujoco.MjvOption()
-        camera = pose.to_mjv()
-        rect = mujoco.MjrRect(0, 0, w, vh)
+        cameras = [p.camera.to_mjv() for p in panels]
+        rects = [mujoco.MjrRect(p.x, 0, p.width, vh) for p in panels]
+        full = mujoco.MjrRect(0, 0, w, vh)
         buf = np.empty((vh, w, 3), dtype=np.uint8)
         shown = np.zeros(model.ngeom, dtype=np.int8)
         for i in range(n):
@@ -88,12 +166,51 @@ def render_frames(gesture: Gesture, humanoid: Humanoid, findings: Sequence[Findi
             if not np.array_equal(states[i], shown):
                 shown = states[i]
                 model.geom_rgba[:] = colours_for(base_rgba, shown)
-            mujoco.mjv_updateScene(model, data, option, None, camera,
+            mujoco.mjv_updateScene(model, data, option, None, cameras[0],
                                    mujoco.mjtCatBit.mjCAT_ALL.value, scene)
             ctx.make_current()
-            mujoco.mjr_render(rect, scene, ctx.mjr)
-            mujoco.mjr_readPixels(buf, None, rect, ctx.mjr)
+            for k, rect in enumerate(rects):
+                if k:
+                    mujoco.mjv_updateCamera(model, data, cameras[k], scene)
+                mujoco.mjr_render(rect, scene, ctx.mjr)
+            inset = int(close.schedule[i]) if close is not None else -1
+            if inset >= 0:
+                x0, y0 = close.corner[inset]  # type: ignore[union-attr]
+                s = close.size  # type: ignore[union-attr]
+                cam = close.focuses[inset].camera(data, FOVY_DEG)  # type: ignore[union-attr]
+                mujoco.mjv_updateCamera(model, data, cam.to_mjv(), scene)
+                mujoco.mjr_render(mujoco.MjrRect(x0, vh - y0 - s, s, s), scene, ctx.mjr)
+            mujoco.mjr_readPixels(buf, None, full, ctx.mjr)
             frame = np.empty((layout.height, w, 3), dtype=np.uint8)
             frame[:vh] = buf[::-1]  # OpenGL's rows run bottom up
+            if close is not None and close.active[i]:
+                _mark(frame, close, i, inset, panels, data, vh, (ring, outline))
             frame[vh:] = overlay.strip(i)
             yield frame
+
+
+def _mark(frame: np.ndarray, close: _CloseUps, i: int, inset: int, panels: Sequence[Panel],
+          data: mujoco.MjData, vh: int, rings: tuple) -> None:
+    """Ring each active finding's point in every panel; frame and label the inset."""
+    ring, outline = rings
+    s = close.size
+    box = close.corner.get(inset)
+    for j in close.active[i]:
+        p = close.focuses[j].point(data)[None]  # type: ignore[union-attr]
+        for panel in panels:
+            xy = to_pixels(panel, p, vh)[0]
+            if box is not None and box[0] <= xy[0] < box[0] + s and box[1] <= xy[1] < box[1] + s:
+                continue  # under the inset
+            span = (panel.x, panel.x + panel.width)
+            draw_ring(frame[:vh], (xy[0], xy[1]), outline, RING_OUTLINE_RGB, span)
+            draw_ring(frame[:vh], (xy[0], xy[1]), ring, RING_RGB, span)
+    if box is not None:
+        x0, y0 = box
+        rgb = severity_rgb(close.findings[inset])
+        label = close.label[inset]
+        frame[y0 + s - label.shape[0]:y0 + s, x0:x0 + s] = label
+        t = 2
+        frame[y0:y0 + t, x0:x0 + s] = rgb
+        frame[y0 + s - t:y0 + s, x0:x0 + s] = rgb
+        frame[y0:y0 + s, x0:x0 + t] = rgb
+        frame[y0:y0 + s, x0 + s - t:x0 + s] = rgb

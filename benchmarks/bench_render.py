@@ -2,22 +2,33 @@
 
     python benchmarks/bench_render.py [--frames N] [--repeat R]
 
-For each quality (fast, high) at 640x480, on a sample take with its findings:
+At 640x480 on the sample take ``wave`` (207 frames), for the fast preset:
 
-- ours: ``render_take`` end to end (fitted camera, finding colours, caption
-  and timeline, H.264 mp4 written atomically, contact sheet PNG);
-- the floor: a loop of ``mujoco.Renderer.update_scene`` + ``render`` on the
-  same prepared model with the same scene flags (the 3D view's size), plus an
-  ``imageio`` write of the same frames with the same encoder settings.
+- the floor: a loop of ``mujoco.Renderer.update_scene`` + ``render`` of the
+  3D view (640x420, one camera, the same prepared model and scene flags),
+  then an ``imageio`` write of those frames with the same encoder settings,
+  one after the other: what rendering and encoding cost with nothing else;
+- ours, ``render_take`` end to end (framing, cameras, finding colours, caption
+  and timeline, H.264 mp4 written atomically on the writer thread, contact
+  sheet PNG), for ``--view front``, for ``--view both`` (the default: two
+  panels, the same pixels as the floor's one view), and for ``both`` with a
+  finding on ``r_wrist`` over the middle half of the take (made up for the
+  benchmark: wave passes), so the close-up inset is rendered in half the frames.
 
-Targets: fast at least 100 fps, and within 1.3x of the floor. The machine may
-be shared: each figure is the best of ``--repeat`` interleaved runs.
+Targets (issue #16): fast at least 100 fps, 200 fps as the aim, by encoding in
+parallel with rendering. The machine may be shared: each figure is the best
+of ``--repeat`` interleaved runs, and the ratio to the floor measured in the
+same run is the figure to compare across machines. CPU per frame (every
+thread, and ffmpeg) is shown too: what the work costs whatever the load; the
+writer thread buys wall time (rendering and encoding overlap), not CPU. ``high`` is shown for
+one case on a quarter of the frames.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -33,6 +44,7 @@ import mujoco  # noqa: E402
 from gesturelab.model.gesture import make_gesture  # noqa: E402
 from gesturelab.model.gst import read_gst  # noqa: E402
 from gesturelab.simulate.render.batch import render_take  # noqa: E402
+from gesturelab.simulate.findings import Finding  # noqa: E402
 from gesturelab.simulate.render.frames import FOVY_DEG, take_camera  # noqa: E402
 from gesturelab.simulate.render.layout import layout_for  # noqa: E402
 from gesturelab.simulate.render.quality import QUALITIES, apply_scene_flags, render_model  # noqa: E402
@@ -43,15 +55,27 @@ TAKE = ROOT / "gestures" / "wave" / "wave.gst"
 SIZE = (640, 480)
 
 
-def floor(humanoid, qpos, layout, q, out: Path, fps: float) -> float:
-    """Seconds for the bare loop: Renderer frames, then an imageio write of them."""
+def cpu_seconds() -> float:
+    """CPU time of this process (every thread) and of its finished children (ffmpeg) [s]."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def timed(fn) -> tuple[float, float]:
+    """(wall, CPU) seconds of ``fn()``."""
+    c, t = cpu_seconds(), time.perf_counter()
+    fn()
+    return time.perf_counter() - t, cpu_seconds() - c
+
+
+def floor(humanoid, qpos, layout, q, out: Path, fps: float) -> None:
+    """The bare loop: Renderer frames, then an imageio write of them."""
     import imageio.v2 as iio
 
     model = render_model(humanoid.model, q, layout.width, layout.view_height)
     model.vis.global_.fovy = FOVY_DEG
     cam = take_camera(humanoid, qpos, layout).to_mjv()
     data = mujoco.MjData(model)
-    t = time.perf_counter()
     frames = []
     with mujoco.Renderer(model, layout.view_height, layout.width) as r:
         apply_scene_flags(r.scene, q)
@@ -68,14 +92,17 @@ def floor(humanoid, qpos, layout, q, out: Path, fps: float) -> float:
     for f in frames:
         w.append_data(f)
     w.close()
-    return time.perf_counter() - t
 
 
-def ours(g, humanoid, findings, layout, q, out: Path) -> float:
-    t = time.perf_counter()
+def ours(g, humanoid, findings, layout, q, out: Path, view: str) -> None:
     render_take(g, humanoid, findings, video=out / "take.mp4", sheet=out / "take.png",
-                layout=layout, quality=q, verdict="fail" if findings else "pass")
-    return time.perf_counter() - t
+                layout=layout, quality=q, verdict="fail" if findings else "pass", view=view)
+
+
+def wrist_finding(n: int) -> Finding:
+    """A made-up wrist finding over the middle half of an n-frame take (to show the inset)."""
+    return Finding("joint_limit", "error", "r_wrist", n // 4, 3 * n // 4, 55.0, 35.0, "deg",
+                   "r_wrist ulnar deviation 55 deg (benchmark: not a check result)", n // 2)
 
 
 def main() -> None:
@@ -91,7 +118,9 @@ def main() -> None:
     print(f"take {TAKE.relative_to(ROOT)} ({full.n_frames} frames at {full.framerate:g} fps), "
           f"{SIZE[0]}x{SIZE[1]} (3D view {SIZE[0]}x{layout.view_height}), "
           f"MUJOCO_GL={os.environ['MUJOCO_GL']}, {os.cpu_count()} cores")
-    for name in ("fast", "high"):
+    cases = [("fast", "front", False), ("fast", "both", False), ("fast", "both", True),
+             ("high", "both", True)]
+    for name, view, with_finding in cases:
         q = QUALITIES[name]
         n = a.frames or full.n_frames
         if name == "high":
@@ -99,23 +128,29 @@ def main() -> None:
         n = min(n, full.n_frames)
         g = make_gesture(full.name, full.parameters, full.framerate, full.joints,
                          full.rotations[:n])
-        findings = check_gesture(g, humanoid, profile)
+        findings = check_gesture(g, humanoid, profile) + ([wrist_finding(n)] if with_finding
+                                                         else [])
         qpos = humanoid.qpos(g.joints, g.rotations)
-        best_ours = best_floor = float("inf")
+        best_ours = best_floor = (float("inf"), float("inf"))
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp)
             for _ in range(a.repeat):
-                best_floor = min(best_floor, floor(humanoid, qpos, layout, q, out / "floor.mp4",
-                                                   g.framerate))
-                best_ours = min(best_ours, ours(g, humanoid, findings, layout, q, out))
-        fo, ff = n / best_ours, n / best_floor
-        ratio = best_ours / best_floor
+                best_floor = min(best_floor, timed(lambda: floor(
+                    humanoid, qpos, layout, q, out / "floor.mp4", g.framerate)))
+                best_ours = min(best_ours, timed(lambda: ours(
+                    g, humanoid, findings, layout, q, out, view)))
+        fo, ff = n / best_ours[0], n / best_floor[0]
+        ratio = best_ours[0] / best_floor[0]
+        cpu = f"CPU {1e3 * best_ours[1] / n:.1f} vs {1e3 * best_floor[1] / n:.1f} ms/frame"
         verdict = ""
         if name == "fast":
-            verdict = (f"  [target >= 100 fps: {'met' if fo >= 100 else 'NOT met'}; "
-                       f"within 1.3x: {'met' if ratio <= 1.3 else 'NOT met'}]")
-        print(f"{name:5s} {n:4d} frames: ours {fo:6.1f} fps, floor {ff:6.1f} fps, "
-              f"ours/floor time {ratio:.2f}x{verdict}")
+            verdict = (f"  [>= 100 fps: {'met' if fo >= 100 else 'NOT met'}; "
+                       f"200 fps: {'met' if fo >= 200 else 'not met'}]")
+        label = f"{name} --view {view}" + (" + inset on half" if with_finding else "")
+        print(f"{label:32s} {n:4d} frames: ours {fo:6.1f} fps, floor {ff:6.1f} fps, "
+              f"ours/floor time {ratio:.2f}x, {cpu}{verdict}")
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (fps figures need "
+          f"free cores; the ratios and CPU per frame much less so)")
 
 
 if __name__ == "__main__":

@@ -46,6 +46,9 @@ def add_render_arguments(p: argparse.ArgumentParser, *, paths: bool = True) -> N
                    help="frame size in pixels, even numbers (default 640x480)")
     p.add_argument("--quality", choices=("fast", "high"), default="fast",
                    help="fast (default: no shadows, reflections or multisampling) or high")
+    p.add_argument("--view", choices=("front", "side", "both"), default=None,
+                   help="camera: front, side, or both as two panels (default both; front for "
+                   "--performer/--avatar panels)")
 
 
 def _print_written(done) -> None:
@@ -107,9 +110,8 @@ def _run(args: argparse.Namespace) -> int:
 def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
     """``render TAKE --performer P --avatar A [--retargeted R]``: one mp4 per take."""
     from .checks.limb_length import compare, snapshot
-    from .render.names import output_path, safe_stem
     from .render.quality import quality
-    from .render.side_by_side import Panel, render_side_by_side
+    from .render.side_by_side import Panel, render_side_by_side, side_by_side_paths
     from .settings import profile_for
     from .validation import check_gesture, humanoid_for, read_take_report
 
@@ -124,7 +126,7 @@ def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
             return EXIT_BAD_INPUT
     order = "xyzw" if getattr(args, "xyzw", False) else "wxyz"
     failed = False
-    for path in args.paths:
+    for path, video in zip(args.paths, side_by_side_paths(args.out, args.paths), strict=True):
         report, g = read_take_report(path, order=order)
         if g is None:
             print(f"gesturelab: {report.error}", file=sys.stderr)
@@ -145,9 +147,9 @@ def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
             verdict = "fail" if any(f.severity == "error" for f in found) else "pass"
             failed |= verdict == "fail" and body is avatar and take is (retargeted or g)
             panels.append(Panel(label, take, body, tuple(found), verdict))
-        video = output_path(args.out, safe_stem(f"{g.name}_side_by_side"), ".mp4")
         n = render_side_by_side(panels, video, size=tuple(args.size),
-                                quality=quality(args.quality), backend=backend)
+                                quality=quality(args.quality), backend=backend,
+                                view=args.view or "front")
         print(f"wrote {video} ({n} frames, {len(panels)} panels: "
               f"{'; '.join(p.label + ' ' + p.verdict for p in panels)})")
     return EXIT_IMPLAUSIBLE if failed else EXIT_OK
@@ -161,12 +163,14 @@ def render_validated(items, args: argparse.Namespace, profiles=None, backend: st
     ``args.quality`` as parsed. Raises what :func:`.render.render_reports` raises.
     """
     from .render.batch import render_reports
+    from .render.views import DEFAULT_VIEW
 
     out_dir = getattr(args, "out", None) or getattr(args, "render", None) or "renders"
     return render_reports(items, out_dir, size=tuple(args.size), quality=args.quality,
                           profile=profiles or None,
                           order="xyzw" if getattr(args, "xyzw", False) else "wxyz",
-                          backend=backend, avatar=getattr(args, "avatar", None))
+                          backend=backend, avatar=getattr(args, "avatar", None),
+                          view=getattr(args, "view", None) or DEFAULT_VIEW)
 
 
 __all__ = ["add_render_arguments", "render_validated", "run_render"]

@@ -100,14 +100,18 @@ def test_consecutive_frames_differ_where_the_take_moves(decoded):
         assert d > 0.02, f"frames {i} and {i + 1} look the same (mean difference {d:.3f})"
 
 
-def test_the_humanoid_is_in_frame_and_off_the_edges_all_take(decoded):
-    _, _, video = decoded
+def test_the_humanoid_is_in_frame_and_off_the_edges_all_take(case, humanoid):
+    g, findings, _ = case
     vh, w = LAYOUT.view_height, LAYOUT.width
-    for i, f in enumerate(video):
-        ys, xs = np.nonzero(body_mask(f))
-        assert len(ys) > 300, f"frame {i}: the humanoid is (nearly) missing"
-        assert ys.min() >= 3 and xs.min() >= 3, f"frame {i}: touches the top or left edge"
-        assert ys.max() <= vh - 4 and xs.max() <= w - 4, f"frame {i}: touches an edge"
+    for view in ("front", "side", "both"):
+        frames = render_frames(g, humanoid, findings, layout=LAYOUT, view=view, close_up=False)
+        for i, f in enumerate(frames):
+            ys, xs = np.nonzero(body_mask(f))
+            assert len(ys) > 300, f"{view} frame {i}: the humanoid is (nearly) missing"
+            assert ys.min() >= 3 and xs.min() >= 3, f"{view} frame {i}: touches the top or left"
+            assert xs.max() <= w - 4, f"{view} frame {i}: touches the right edge"
+            # An arm take is framed from the waist up: the legs leave at the bottom.
+            assert ys.max() >= vh - 2, f"{view} frame {i}: the whole body is shown"
 
 
 def test_the_error_colour_shows_only_during_the_findings_frames(case, decoded):

@@ -1,10 +1,13 @@
 """Validation videos: takes rendered offscreen with MuJoCo, findings shown on them.
 
-``render_frames`` yields a take's frames (the humanoid on a floor from a
-fixed camera fitted to the take, the segments of each finding in colour
-during its frames, a caption strip and a timeline of the findings);
-``write_mp4`` encodes them (H.264, yuv420p, atomically); ``render_reports``
-does both, plus a contact sheet, for every take of a validation run.
+``render_frames`` yields a take's frames (the part of the body that moves,
+from the front, the side or both in two panels, each from a fixed camera
+fitted to the take; the segments of each finding in colour during its
+frames, its joint ringed and shown in a close-up inset; a caption strip and a
+timeline of the findings); ``write_mp4`` encodes them (H.264, yuv420p, on a
+writer thread, atomically); ``render_take_video`` does both for one take (the
+entry point for other tools), ``render_reports`` for every take of a
+validation run, plus a contact sheet each.
 """
 
 from .batch import DEFAULT_SIZE as DEFAULT_SIZE
@@ -12,6 +15,7 @@ from .batch import RenderedTake as RenderedTake
 from .batch import render_reports as render_reports
 from .batch import render_take as render_take
 from .camera import CameraPose as CameraPose
+from .camera import ViewFit as ViewFit
 from .camera import Extent as Extent
 from .camera import fit_camera as fit_camera
 from .camera import take_extent as take_extent
@@ -19,6 +23,9 @@ from .exceptions import GLUnavailableError as GLUnavailableError
 from .exceptions import RenderError as RenderError
 from .frames import render_frames as render_frames
 from .frames import take_camera as take_camera
+from .frames import take_panels as take_panels
+from .framing import Framing as Framing
+from .framing import frame_take as frame_take
 from .gl import OffscreenContext as OffscreenContext
 from .gl import choose_backend as choose_backend
 from .gl import prepare_backend as prepare_backend
@@ -35,13 +42,18 @@ from .quality import QUALITIES as QUALITIES
 from .quality import RenderQuality as RenderQuality
 from .sheet import contact_sheet as contact_sheet
 from .sheet import sheet_frames as sheet_frames
+from .signals import Terminated as Terminated
+from .take_video import render_take_video as render_take_video
 from .video import write_mp4 as write_mp4
+from .views import DEFAULT_VIEW as DEFAULT_VIEW
+from .views import VIEWS as VIEWS
 
 __all__ = [
-    "DEFAULT_SIZE", "QUALITIES", "CameraPose", "Caption", "Extent", "GLUnavailableError",
-    "Layout", "OffscreenContext", "Overlay", "RenderError", "RenderQuality", "RenderedTake",
-    "choose_backend", "contact_sheet", "finding_segments", "fit_camera", "layout_for",
+    "DEFAULT_SIZE", "DEFAULT_VIEW", "QUALITIES", "VIEWS", "CameraPose", "Caption", "Extent",
+    "Framing", "GLUnavailableError", "Layout", "OffscreenContext", "Overlay", "RenderError",
+    "RenderQuality", "RenderedTake", "Terminated", "ViewFit", "choose_backend",
+    "contact_sheet", "finding_segments", "fit_camera", "frame_take", "layout_for",
     "output_path", "output_stems", "parse_size", "prepare_backend", "render_frames",
-    "render_reports", "render_take", "safe_stem", "sheet_frames", "take_camera",
-    "take_extent", "write_mp4",
+    "render_reports", "render_take", "render_take_video", "safe_stem", "sheet_frames",
+    "take_camera", "take_extent", "take_panels", "write_mp4",
 ]

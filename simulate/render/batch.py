@@ -28,6 +28,7 @@ from .progress import Progress
 from .quality import RenderQuality, quality as quality_named
 from .sheet import contact_sheet, sheet_frames, write_png
 from .video import write_mp4
+from .views import DEFAULT_VIEW, ViewName, check_view
 
 #: Default frame size [px].
 DEFAULT_SIZE = (640, 480)
@@ -58,7 +59,8 @@ def render_take(gesture: Gesture, humanoid: Humanoid, findings: Sequence[Finding
                 video: str | os.PathLike[str], sheet: str | os.PathLike[str] | None,
                 layout: Layout, quality: RenderQuality, verdict: str = "pass",
                 backend: str | None = None, progress: Progress | None = None,
-                take: str = "") -> RenderedTake:
+                take: str = "", view: ViewName = DEFAULT_VIEW,
+                close_up: bool = True) -> RenderedTake:
     """Render one take to ``video`` (mp4) and ``sheet`` (PNG), each written atomically.
 
     Args:
@@ -73,6 +75,8 @@ def render_take(gesture: Gesture, humanoid: Humanoid, findings: Sequence[Finding
         backend: the OpenGL backend (default: chosen automatically).
         progress: counts the frames, when given.
         take: the take's file, for the result.
+        view: ``front``, ``side`` or ``both`` (:mod:`.views`).
+        close_up: the close-up inset of the active finding (:mod:`.inset`).
     """
     t0 = time.monotonic()
     n = gesture.n_frames
@@ -86,7 +90,7 @@ def render_take(gesture: Gesture, humanoid: Humanoid, findings: Sequence[Finding
             progress.frame_done()
 
     frames = render_frames(gesture, humanoid, findings, layout=layout, quality=quality,
-                           verdict=verdict, backend=backend)
+                           verdict=verdict, backend=backend, view=view, close_up=close_up)
     with contextlib.closing(frames):
         written = write_mp4(video, frames, gesture.framerate, quality=quality,
                             on_frame=on_frame)
@@ -101,8 +105,8 @@ def render_reports(items: Sequence[tuple[TakeReport, Gesture | None]],
                    size: tuple[int, int] = DEFAULT_SIZE, quality: str = "fast",
                    profile: Profile | Mapping[str, Profile] | None = None,
                    order: QuaternionOrder = "wxyz", stream: TextIO | None = None,
-                   backend: str | None = None, avatar: str | None = None
-                   ) -> list[RenderedTake]:
+                   backend: str | None = None, avatar: str | None = None,
+                   view: ViewName = DEFAULT_VIEW) -> list[RenderedTake]:
     """Render every readable take of a validation run into ``out_dir``.
 
     Each take gives ``out_dir/STEM.mp4`` and ``out_dir/STEM.png``, STEM from
@@ -122,6 +126,7 @@ def render_reports(items: Sequence[tuple[TakeReport, Gesture | None]],
         backend: the OpenGL backend (default: chosen automatically).
         avatar: a body profile to show the takes on (as ``validate --avatar``);
             by default each take's checking body (:func:`checking_humanoid`).
+        view: ``front``, ``side`` or ``both`` (:mod:`.views`).
 
     Returns:
         What was written, in the order of ``items``.
@@ -135,6 +140,7 @@ def render_reports(items: Sequence[tuple[TakeReport, Gesture | None]],
 
     layout = layout_for(*size)
     q = quality_named(quality)
+    check_view(view)
     todo = [(r, g) for r, g in items if r.error is None]
     if not todo:
         return []
@@ -155,6 +161,7 @@ def render_reports(items: Sequence[tuple[TakeReport, Gesture | None]],
                 g, checking_humanoid(report.path, prof, avatar)[0], report.findings,
                 video=output_path(out_dir, stem, ".mp4"),
                 sheet=output_path(out_dir, stem, ".png"), layout=layout, quality=q,
-                verdict=report.verdict, backend=backend, progress=progress, take=report.path))
+                verdict=report.verdict, backend=backend, progress=progress, take=report.path,
+                view=view))
             progress.take_done()
     return out

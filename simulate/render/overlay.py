@@ -62,12 +62,28 @@ def _font(px: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
 
 
 def _fit(draw: ImageDraw.ImageDraw, text: str, font, width: int) -> str:
-    """``text`` cut with an ellipsis to fit ``width`` pixels."""
-    if draw.textlength(text, font=font) <= width:
+    """``text`` cut with an ellipsis to fit ``width`` pixels.
+
+    The longest prefix that fits with the ellipsis, found by bisection: about
+    log2(len) measurements, not one per character dropped (a caption listing
+    hundreds of findings is thousands of characters). No glyph is narrower than
+    a pixel, so nothing past ``width`` characters is ever measured.
+    """
+    if len(text) <= width and draw.textlength(text, font=font) <= width:
         return text
-    while text and draw.textlength(text + "…", font=font) > width:
-        text = text[:-1]
-    return text + "…"
+    text = text[:max(width, 0)]
+    lo, hi = 0, len(text)
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if draw.textlength(text[:mid] + "…", font=font) <= width:
+            lo = mid
+        else:
+            hi = mid - 1
+    return text[:lo] + "…"
+
+
+#: Strips with a set of active findings kept for reuse (consecutive frames share one).
+CACHED_STRIPS = 16
 
 
 class Overlay:
@@ -138,8 +154,8 @@ class Overlay:
                      if f.first_frame <= frame <= f.last_frame)
 
     def _with_findings(self, active: tuple[int, ...]) -> Image.Image:
-        """The base with the second line's findings part (cached per set of findings)."""
-        img = self._cache.get(active)
+        """The base with the second line's findings part (the last few sets of findings cached)."""
+        img = self._cache.pop(active, None)
         if img is None:
             img = self._base.copy()
             if active:
@@ -151,7 +167,9 @@ class Overlay:
                 d.text((x, self._line2_y), _fit(d, text, self._font2, self.layout.width - x -
                                                 self._pad),
                        font=self._font2, fill=ERROR_RGB if worst else WARNING_RGB)
-            self._cache[active] = img
+        self._cache[active] = img  # most recent last
+        while len(self._cache) > CACHED_STRIPS:
+            del self._cache[next(iter(self._cache))]
         return img
 
     def _findings_x(self) -> int:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -23,9 +24,11 @@ from gesturelab.model.humanoid import Humanoid
 from ..findings import Finding
 from .frames import render_frames
 from .layout import layout_for
+from .names import output_path, output_stems
 from .overlay import _font
 from .quality import RenderQuality
 from .video import write_mp4
+from .views import ViewName
 
 
 @dataclass(frozen=True)
@@ -58,13 +61,30 @@ def _label(frame: np.ndarray, text: str) -> np.ndarray:
     return np.asarray(img)
 
 
+def side_by_side_paths(out_dir: str | os.PathLike[str],
+                       takes: Sequence[str | os.PathLike[str]]) -> list[Path]:
+    """Where the side-by-side video of each take goes: ``out_dir/STEM_side_by_side.mp4``.
+
+    STEM is the take's own video's (:func:`.names.output_stems`: the file's
+    stem, with folders or a number added where two would clash), so two takes
+    of one gesture in one run never write one file over the other.
+    """
+    return [output_path(out_dir, f"{stem}_side_by_side", ".mp4") for stem in output_stems(takes)]
+
+
 def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
-                        quality: RenderQuality, backend: str | None = None) -> list[np.ndarray]:
+                        quality: RenderQuality, backend: str | None = None,
+                        view: ViewName = "front") -> list[np.ndarray]:
     """The combined frames, (height, width, 3) uint8 each, one per take frame.
 
     Args:
+        panels: what each panel shows, left to right.
         size: the whole frame (width, height) [px]; each panel gets an even
             share of the width.
+        quality: the render preset.
+        backend: the OpenGL backend (default: chosen automatically).
+        view: each panel's view (:mod:`.views`); ``front`` by default, since
+            the panels are already a fraction of the width.
     """
     width, height = size
     each = (width // len(panels)) // 2 * 2
@@ -74,7 +94,7 @@ def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
     for p in panels:
         frames = [_label(f, p.label) for f in render_frames(
             p.gesture, p.humanoid, p.findings, layout=layout, quality=quality,
-            verdict=p.verdict, backend=backend)]
+            verdict=p.verdict, backend=backend, view=view)]
         frames += [frames[-1]] * (n - len(frames))  # a shorter take holds its last frame
         columns.append(frames)
     pad = width - each * len(panels)
@@ -89,7 +109,7 @@ def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
 
 def render_side_by_side(panels: Sequence[Panel], video: str | os.PathLike[str], *,
                         size: tuple[int, int], quality: RenderQuality,
-                        backend: str | None = None) -> int:
+                        backend: str | None = None, view: ViewName = "front") -> int:
     """Write the side-by-side mp4 (atomically); returns the number of frames."""
-    frames = side_by_side_frames(panels, size, quality, backend)
+    frames = side_by_side_frames(panels, size, quality, backend, view)
     return write_mp4(video, frames, panels[0].gesture.framerate, quality=quality)

@@ -103,3 +103,72 @@ def test_validate_render_hook_renders_reports_it_is_given(library, tmp_path):
 
 def t_exists(t) -> bool:
     return t.video.exists() and t.sheet.exists()
+
+
+def test_view_flag(library, tmp_path):
+    out = tmp_path / "r"
+    assert run_render(parse(str(library / "lift.gst"), "--out", str(out), "--size", "240x180",
+                            "--view", "side")) == 0
+    assert (out / "lift.mp4").exists()
+    with pytest.raises(SystemExit) as e:
+        parse("x.gst", "--view", "top")
+    assert e.value.code == 2
+
+
+def test_render_take_video_is_the_one_call_for_other_tools(tmp_path):
+    import imageio.v2 as iio
+
+    from gesturelab.simulate.findings import Finding
+    from gesturelab.simulate.render import render_take_video
+
+    g = take({"r_elbow": rot([1, 0, 0], plateau(N, 15, 25, 48.0, ramp=8))}, name="bad")
+    bad = Finding("joint_limit", "error", "r_elbow", 10, 30, 48.0, 20.0, "deg", "m", 20)
+    done = render_take_video(g, [bad], tmp_path / "site" / "bad.mp4", sheet=tmp_path / "bad.png",
+                             size=(320, 240))
+    assert done.verdict == "fail" and done.frames == N and done.sheet.exists()
+    with iio.get_reader(done.video) as r:
+        assert r.get_meta_data()["size"] == (320, 240) and r.count_frames() == N
+    with pytest.raises(ValueError, match="views"):
+        render_take_video(g, [], tmp_path / "x.mp4", view="top")
+    assert render_take_video(g, [], tmp_path / "ok.mp4", view="front", size=(160, 120)).verdict \
+        == "pass"
+
+
+@pytest.mark.parametrize("group", [False, True], ids=["kill-pid", "kill-process-group"])
+def test_sigterm_during_a_render_leaves_no_hidden_part_file(tmp_path, group):
+    # Issue #13: SIGTERM during a render left a hidden .part.mp4 (Ctrl-C cleaned up).
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    long = tmp_path / "long.gst"
+    n = 3000
+    write_gst(take({"r_shoulder": rot([-1, 0, 0], min_jerk(n, 0, n - 1, 90.0))}, name="long"),
+              long)
+    out = tmp_path / "renders"
+    code = ("import sys; from gesturelab.simulate.cli import main; "
+            f"sys.exit(main(['render', {str(long)!r}, '--out', {str(out)!r}, '--size', "
+            "'320x240']))")
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (out.exists() and any(p.name.endswith(".part.mp4") for p in out.iterdir())):
+            assert proc.poll() is None, proc.stderr.read()
+            assert time.monotonic() < deadline, "the render never started writing"
+            time.sleep(0.05)
+        time.sleep(0.5)  # well inside the encoding
+        if group:
+            os.killpg(proc.pid, signal.SIGTERM)
+        else:
+            proc.send_signal(signal.SIGTERM)
+        rc = proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    err = proc.stderr.read()
+    assert rc == 2, (rc, err)
+    assert err.strip().splitlines() == ["gesturelab: interrupted"], err
+    assert list(out.iterdir()) == []  # no hidden .part.mp4, no half video

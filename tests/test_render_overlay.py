@@ -108,3 +108,45 @@ def test_progress_on_a_terminal_shows_takes_frames_rate_and_time_left():
         assert "0/2 takes" in text and "50/100 frames" in text and "fps" in text
         assert "s left" in text and "wave" in text
     assert out.getvalue().endswith("\r")  # the line is cleared at the end
+
+
+def test_many_findings_cost_a_few_measurements_per_caption_not_one_per_character(monkeypatch):
+    # Issue #13: a take with many findings made `render` run for minutes, the caption
+    # being cut to width one character at a time.
+    from PIL import ImageDraw
+
+    calls = []
+    real = ImageDraw.ImageDraw.textlength
+
+    def counting(self, text, *args, **kwargs):
+        calls.append(len(text))
+        return real(self, text, *args, **kwargs)
+
+    monkeypatch.setattr(ImageDraw.ImageDraw, "textlength", counting)
+    n = 600
+    fs = [finding(f"r_elbow_{i}", i, min(i + 150, n - 1)) for i in range(0, n - 1)]
+    lay = layout_for(640, 480)
+    o = Overlay(lay, Caption.of("many", {}, "fail", n, 50.0), fs)
+    calls.clear()
+    for i in (150, 300, 450):  # 150 findings active in each
+        o.strip(i)
+    per_caption = len(calls) / 3
+    assert per_caption <= 2 * np.log2(150 * 20) + 4, per_caption
+    assert max(calls) <= lay.width + 1  # never a whole caption of thousands of characters
+
+
+def test_a_cut_caption_is_the_longest_prefix_that_fits():
+    from PIL import Image, ImageDraw
+
+    from gesturelab.simulate.render.overlay import _fit, _font
+
+    d = ImageDraw.Draw(Image.new("RGB", (10, 10)))
+    font = _font(12)
+    text = "joint_limit r_elbow  " * 50
+    for width in (0, 5, 40, 200, 639):
+        cut = _fit(d, text, font, width)
+        assert cut.endswith("…") and text.startswith(cut[:-1])
+        assert d.textlength(cut, font=font) <= width or cut == "…"
+        longer = text[:len(cut)] + "…"
+        assert d.textlength(longer, font=font) > width
+    assert _fit(d, "short", font, 200) == "short"

@@ -56,3 +56,32 @@ def test_blend_renders_through_the_same_pipeline(tmp_path, capsys):
     assert out.exists() and (tmp_path / "r" / "mid.mp4").exists()
     frames = [f for f in iio.get_reader(tmp_path / "r" / "mid.mp4")]
     assert len(frames) == 140 and frames[0].shape == (240, 320, 3)
+
+
+def test_two_takes_of_one_gesture_get_two_side_by_side_videos(tmp_path, capsys):
+    # Issue #13: two takes of one gesture wrote one `NAME_side_by_side.mp4` over the other.
+    from gesturelab.model.gesture import make_gesture
+
+    g = hand_to_chin()
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    slow = make_gesture(g.name, g.parameters, g.framerate, g.joints, g.rotations[::2])
+    paths = [tmp_path / "a" / "take.gst", tmp_path / "b" / "take.gst", tmp_path / "slow.gst"]
+    for p, t in zip(paths, (g, g, slow), strict=True):
+        write_gst(t, p)
+    out = tmp_path / "renders"
+    assert main(["render", *map(str, paths), "--performer", "performer_female", "--avatar",
+                 "long_limbs", "--size", "320x160", "--out", str(out)]) in (0, 1)
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["a_take_side_by_side.mp4", "b_take_side_by_side.mp4",
+                     "slow_side_by_side.mp4"]
+    assert iio.get_reader(out / "slow_side_by_side.mp4").count_frames() == 35
+    assert capsys.readouterr().out.count("wrote ") == 3
+
+
+def test_side_by_side_paths_are_unique_in_one_run(tmp_path):
+    from gesturelab.simulate.render.side_by_side import side_by_side_paths
+
+    paths = side_by_side_paths(tmp_path, ["x/b_25/one.gst", "y/b_25/one.gst", "two.gst", "two.GST"])
+    assert len(set(paths)) == 4 and all(p.parent == tmp_path for p in paths)
+    assert all(p.name.endswith("_side_by_side.mp4") for p in paths)

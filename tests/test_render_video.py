@@ -169,3 +169,50 @@ def test_high_quality_renders_the_same_frames_with_shadows(humanoid):
     assert len(high) == len(fast) == 6 and high[0].shape == fast[0].shape
     # Shadows and reflections darken and change the floor: the pictures differ.
     assert np.abs(view(high[3]) - view(fast[3])).mean() > 0.5
+
+
+def test_frames_are_encoded_on_a_writer_thread_fed_by_a_bounded_queue(case, tmp_path):
+    import threading
+
+    _, _, frames = case
+    seen = []
+
+    def on_frame(i, frame):
+        seen.append(any(t.name == "gesturelab-encoder" for t in threading.enumerate()))
+
+    assert write_mp4(tmp_path / "t.mp4", iter(frames), FPS, on_frame=on_frame,
+                     queue_frames=2) == N
+    assert all(seen) and len(seen) == N
+    assert not any(t.name == "gesturelab-encoder" for t in threading.enumerate())  # joined
+    with pytest.raises(ValueError, match="queue_frames"):
+        write_mp4(tmp_path / "u.mp4", iter(frames), FPS, queue_frames=0)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.mp4"]
+
+
+def test_an_encoder_failure_is_a_render_error_and_leaves_nothing(case, tmp_path, monkeypatch):
+    from gesturelab.simulate.render import encoder
+    from gesturelab.simulate.render.exceptions import RenderError
+
+    _, _, frames = case
+
+    class Broken:
+        def __init__(self, *a, **k):
+            self.n = 0
+
+        def append_data(self, frame):
+            self.n += 1
+            if self.n == 5:
+                raise OSError(28, "No space left on device")
+
+        def close(self):
+            pass
+
+    import imageio.v2 as iio
+
+    monkeypatch.setattr(iio, "get_writer", lambda *a, **k: Broken())
+    with pytest.raises(RenderError, match="No space left"):
+        write_mp4(tmp_path / "x.mp4", iter(frames), FPS)
+    assert list(tmp_path.iterdir()) == []
+    e = encoder.FrameEncoder(tmp_path / "y.mp4", FPS, QUALITIES["fast"])
+    e.abort()
+    e.abort()  # idempotent

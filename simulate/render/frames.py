@@ -24,7 +24,7 @@ from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from .camera import CameraPose
-from .framing import frame_take
+from .framing import frame_take, geom_corners
 from .gl import OffscreenContext
 from .highlight import colours_for, highlight_states
 from .inset import (Focus, draw_ring, focus_of, inset_corner, inset_label,
@@ -95,7 +95,7 @@ class _CloseUps:
                 data.qpos[:] = qpos[k]
                 mujoco.mj_kinematics(humanoid.model, data)
                 p = self.focuses[i].point(data)[None]  # type: ignore[union-attr]
-                geoms = data.geom_xpos[humanoid.model.geom_bodyid != 0]
+                geoms = geom_corners(humanoid.model, data)
                 focus += [to_pixels(panel, p, view_height) for panel in panels]
                 body += [to_pixels(panel, geoms, view_height) for panel in panels]
             worst = self.findings[i].worst_frame

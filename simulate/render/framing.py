@@ -70,6 +70,16 @@ def _geom_boxes(model: mujoco.MjModel) -> np.ndarray:
     return aabb[:, None, :3] + signs[None] * aabb[:, None, 3:]
 
 
+def geom_corners(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """The bounding-box corners of every geom on the body in the current pose,
+    shape (8 * geoms, 3), world coordinates [m] (after ``mj_kinematics``)."""
+    on_body = model.geom_bodyid != 0
+    xmat = data.geom_xmat[on_body].reshape(-1, 3, 3)
+    world = data.geom_xpos[on_body][:, None, :] + np.einsum(
+        "gij,gkj->gki", xmat, _geom_boxes(model)[on_body])
+    return world.reshape(-1, 3)
+
+
 def frame_take(humanoid: Humanoid, qpos: np.ndarray, aspect: float, fovy_deg: float,
                azimuths: Mapping[str, float], elevation: float) -> Framing:
     """The framing of a take: which region, the box it sweeps, a camera per view.

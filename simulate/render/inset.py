@@ -68,27 +68,34 @@ class Focus:
                           self.elevation)
 
     def facing_bend(self, model: mujoco.MjModel, data: mujoco.MjData) -> Focus:
-        """This close-up turned to look square at the joint's bend in the current pose.
+        """This close-up turned to look square at the joint's swing in the current pose.
 
-        The bend is the plane of the segment above the joint (its parent's
-        origin to the joint) and the segment below it (the joint to its centre
-        of mass); the camera looks along the plane's normal, from the side of
-        it nearer the default direction (in front, on the joint's side), so the angle the finding measured is seen in its true size.
-        A joint bent less than 10 deg, or a close-up of a segment, keeps its direction.
+        The swing is the turn of the segment below the joint (from the joint to
+        its centre of mass) away from where it points at the joint's rest pose
+        (the identity rotation, relative to the segment above); the camera looks
+        along the swing's axis, from the side of it nearer the default
+        direction (in front, on the joint's side of the body), so the angle
+        swung is seen in its true size: an elbow or a hip bending forward from
+        the side, a wrist's deviation square on. A swing under 10 deg (a twist,
+        or a joint near rest), or a close-up of a segment, keeps the direction.
         """
         if not self.at_joint:
             return self
         parent = int(model.body_parentid[self.body])
-        above = data.xpos[self.body] - data.xpos[parent]
-        below = data.xipos[self.body] - data.xpos[self.body]
-        normal = np.cross(above, below)
-        size = np.linalg.norm(above) * np.linalg.norm(below)
-        if parent <= 0 or size <= 0 or np.linalg.norm(normal) < math.sin(math.radians(10)) * size:
+        if parent <= 0:
             return self
-        fwd = normal / np.linalg.norm(normal)
-        # Of the normal's two senses, the one nearer the default direction (from the
-        # front, on the joint's side of the body: nothing of the body in between).
-        if fwd @ CameraPose((0.0, 0.0, 0.0), 1.0, self.azimuth, self.elevation).axes()[0] < 0:
+        rest_frame = np.empty(9)
+        mujoco.mju_quat2Mat(rest_frame, model.body_quat[self.body])
+        local = model.body_ipos[self.body]
+        rest = data.xmat[parent].reshape(3, 3) @ rest_frame.reshape(3, 3) @ local
+        now = data.xmat[self.body].reshape(3, 3) @ local
+        axis = np.cross(rest, now)
+        size = np.linalg.norm(rest) * np.linalg.norm(now)
+        if size <= 0 or np.linalg.norm(axis) < math.sin(math.radians(10)) * size:
+            return self
+        fwd = axis / np.linalg.norm(axis)
+        default = CameraPose((0.0, 0.0, 0.0), 1.0, self.azimuth, self.elevation).axes()[0]
+        if fwd @ default < 0:
             fwd = -fwd
         azimuth = math.degrees(math.atan2(fwd[1], fwd[0]))
         elevation = min(max(math.degrees(math.asin(max(-1.0, min(1.0, fwd[2])))), -60.0), 30.0)

@@ -39,6 +39,21 @@ from .views import (AZIMUTHS_DEG, DEFAULT_VIEW, ELEVATION_DEG, Panel, ViewName, 
 FOVY_DEG = 45.0
 #: Colours of the ring around a finding's point: a white ring in a dark outline.
 RING_RGB, RING_OUTLINE_RGB = (255, 255, 255), (20, 20, 24)
+#: The line between two panels, and the colour of each panel's name.
+DIVIDER_RGB, PANEL_LABEL_RGB = (24, 26, 30), (200, 204, 210)
+
+
+def panel_label(text: str, height: int) -> np.ndarray:
+    """A panel's name as a mask, shape (h, w) bool, for a 3D view ``height`` high."""
+    from PIL import Image, ImageDraw
+
+    from .overlay import _font
+
+    font = _font(max(10, round(height * 0.04)))
+    w = int(ImageDraw.Draw(Image.new("L", (1, 1))).textlength(text, font=font)) + 2
+    img = Image.new("L", (w, max(10, round(height * 0.04)) + 4), 0)
+    ImageDraw.Draw(img).text((1, 0), text, font=font, fill=255)
+    return np.asarray(img) > 96
 
 
 def take_panels(humanoid: Humanoid, qpos: np.ndarray, layout: Layout,
@@ -159,6 +174,7 @@ def render_frames(gesture: Gesture, humanoid: Humanoid, findings: Sequence[Findi
         full = mujoco.MjrRect(0, 0, w, vh)
         buf = np.empty((vh, w, 3), dtype=np.uint8)
         shown = np.zeros(model.ngeom, dtype=np.int8)
+        labels = [(p.x + 6, panel_label(p.name, vh)) for p in panels] if len(panels) > 1 else []
         for i in range(n):
             data.qpos[:] = qpos[i]
             mujoco.mj_kinematics(model, data)
@@ -183,6 +199,10 @@ def render_frames(gesture: Gesture, humanoid: Humanoid, findings: Sequence[Findi
             mujoco.mjr_readPixels(buf, None, full, ctx.mjr)
             frame = np.empty((layout.height, w, 3), dtype=np.uint8)
             frame[:vh] = buf[::-1]  # OpenGL's rows run bottom up
+            for x, mask in labels:
+                frame[4:4 + mask.shape[0], x:x + mask.shape[1]][mask] = PANEL_LABEL_RGB
+            for p in panels[1:]:
+                frame[:vh, p.x - 1:p.x + 1] = DIVIDER_RGB
             if close is not None and close.active[i]:
                 _mark(frame, close, i, inset, panels, data, vh, (ring, outline))
             frame[vh:] = overlay.strip(i)

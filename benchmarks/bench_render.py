@@ -5,7 +5,8 @@
 At 640x480 on the sample take ``wave`` (207 frames), for the fast preset:
 
 - the floor: a loop of ``mujoco.Renderer.update_scene`` + ``render`` of the
-  3D view (640x420, one camera, the same prepared model and scene flags),
+  3D view (640x420, the front camera, the same prepared model and scene
+  flags, the floor plane hidden as ours hides it behind an upper body),
   then an ``imageio`` write of those frames with the same encoder settings,
   one after the other: what rendering and encoding cost with nothing else;
 - ours, ``render_take`` end to end (framing, cameras, finding colours, caption
@@ -45,7 +46,9 @@ from gesturelab.model.gesture import make_gesture  # noqa: E402
 from gesturelab.model.gst import read_gst  # noqa: E402
 from gesturelab.simulate.render.batch import render_take  # noqa: E402
 from gesturelab.simulate.findings import Finding  # noqa: E402
-from gesturelab.simulate.render.frames import FOVY_DEG, take_camera  # noqa: E402
+from gesturelab.simulate.render.frames import FOVY_DEG, hide_floor, take_camera  # noqa: E402
+from gesturelab.simulate.render.framing import frame_take  # noqa: E402
+from gesturelab.simulate.render.views import AZIMUTHS_DEG, ELEVATION_DEG  # noqa: E402
 from gesturelab.simulate.render.layout import layout_for  # noqa: E402
 from gesturelab.simulate.render.quality import QUALITIES, apply_scene_flags, render_model  # noqa: E402
 from gesturelab.simulate.settings import default_profile  # noqa: E402
@@ -74,6 +77,9 @@ def floor(humanoid, qpos, layout, q, out: Path, fps: float) -> None:
 
     model = render_model(humanoid.model, q, layout.width, layout.view_height)
     model.vis.global_.fovy = FOVY_DEG
+    if frame_take(humanoid, qpos, layout.width / layout.view_height, FOVY_DEG, AZIMUTHS_DEG,
+                  ELEVATION_DEG).region == "upper":
+        hide_floor(model)  # the same scene as ours
     cam = take_camera(humanoid, qpos, layout).to_mjv()
     data = mujoco.MjData(model)
     frames = []

@@ -115,13 +115,12 @@ def test_the_inset_shows_only_while_the_finding_is_active_and_magnifies_it(rende
     active = [f.first_frame <= i <= f.last_frame for i in range(N)]
     assert changed == active  # the inset and the rings, exactly in the finding's frames
     for i in range(f.first_frame, f.last_frame + 1):
-        diff = np.any(frames[i][:vh] != plain[i][:vh], axis=-1)
-        ys, xs = np.nonzero(diff)
         # The inset is a corner square bordered in the error colour.
         corners = [(0, 0), (LAYOUT.width - s, 0), (0, vh - s), (LAYOUT.width - s, vh - s)]
-        box = next(c for c in corners if diff[c[1]:c[1] + s, c[0]:c[0] + s].mean() > 0.5)
-        x0, y0 = box
-        assert (frames[i][y0, x0:x0 + s] == ERROR_RGB).all()
+        boxed = [c for c in corners if (frames[i][c[1], c[0]:c[0] + s] == ERROR_RGB).all()
+                 and (frames[i][c[1]:c[1] + s, c[0]] == ERROR_RGB).all()]
+        assert len(boxed) == 1, (i, boxed)
+        x0, y0 = boxed[0]
         # The forearm (in the error colour) is far larger in the close-up than in a panel.
         inset_red = red(frames[i][y0:y0 + s, x0:x0 + s]).sum()
         panel_red = red(plain[i][:vh]).sum() / 2  # two panels

@@ -24,13 +24,13 @@ from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from .camera import CameraPose
-from .framing import frame_take, geom_corners
+from .framing import Framing, frame_take, geom_corners
 from .gl import OffscreenContext
 from .highlight import colours_for, highlight_states
 from .inset import (Focus, draw_ring, focus_of, inset_corner, inset_label,
                     inset_schedule, inset_size, ring_offsets, severity_rgb)
 from .layout import Layout
-from .overlay import Caption, Overlay
+from .overlay import Caption, Overlay, active_by_frame
 from .quality import QUALITIES, RenderQuality, apply_scene_flags, render_model
 from .views import (AZIMUTHS_DEG, DEFAULT_VIEW, ELEVATION_DEG, Panel, ViewName, panel_columns,
                     view_panels)
@@ -40,7 +40,7 @@ FOVY_DEG = 45.0
 #: Colours of the ring around a finding's point: a white ring in a dark outline.
 RING_RGB, RING_OUTLINE_RGB = (255, 255, 255), (20, 20, 24)
 #: The line between two panels, and the colour of each panel's name.
-DIVIDER_RGB, PANEL_LABEL_RGB = (24, 26, 30), (200, 204, 210)
+DIVIDER_RGB, PANEL_LABEL_RGB = (72, 75, 82), (200, 204, 210)
 
 
 def panel_label(text: str, height: int) -> np.ndarray:
@@ -66,10 +66,23 @@ def take_panels(humanoid: Humanoid, qpos: np.ndarray, layout: Layout,
         layout: the frame layout (the 3D view's size).
         view: ``front``, ``side`` or ``both``.
     """
+    return _framed(humanoid, qpos, layout, view)[1]
+
+
+def _framed(humanoid: Humanoid, qpos: np.ndarray, layout: Layout,
+            view: ViewName) -> tuple[Framing, tuple[Panel, ...]]:
     w, vh = layout.width, layout.view_height
     aspect = panel_columns(view, w)[0][2] / vh
     framing = frame_take(humanoid, qpos, aspect, FOVY_DEG, AZIMUTHS_DEG, ELEVATION_DEG)
-    return view_panels(view, framing, w, vh)
+    return framing, view_panels(view, framing, w, vh)
+
+
+def hide_floor(model: mujoco.MjModel) -> None:
+    """Make the floor invisible in ``model`` (a render copy): an upper-body view never
+    shows the feet, the floor is only background there, and it costs a quarter of
+    the frame's rasterising on a CPU."""
+    planes = (model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE) & (model.geom_bodyid == 0)
+    model.geom_rgba[planes, 3] = 0.0  # mjv_updateScene skips invisible geoms
 
 
 def take_camera(humanoid: Humanoid, qpos: np.ndarray, layout: Layout) -> CameraPose:
@@ -120,9 +133,9 @@ class _CloseUps:
             self.corner[i] = inset_corner(np.concatenate(focus), np.concatenate(body), width,
                                           view_height, self.size)
             self.label[i] = inset_label(self.findings[i], self.size)
-        self.active = [tuple(j for j, f in enumerate(self.findings)
-                             if self.focuses[j] is not None and f.first_frame <= k <= f.last_frame)
-                       for k in range(n)] if any(self.focuses) else [()] * n
+        placed = [f for f, focus in zip(self.findings, self.focuses, strict=True) if focus]
+        index = [j for j, focus in enumerate(self.focuses) if focus]
+        self.active = [tuple(index[j] for j in a) for a in active_by_frame(placed, n)]
 
 
 def render_frames(gesture: Gesture, humanoid: Humanoid, findings: Sequence[Finding] = (), *,
@@ -156,7 +169,9 @@ def render_frames(gesture: Gesture, humanoid: Humanoid, findings: Sequence[Findi
     w, vh = layout.width, layout.view_height
     model = render_model(humanoid.model, quality, w, vh)
     model.vis.global_.fovy = FOVY_DEG
-    panels = take_panels(humanoid, qpos, layout, view)
+    framing, panels = _framed(humanoid, qpos, layout, view)
+    if framing.region == "upper":
+        hide_floor(model)
     states = highlight_states(findings, humanoid, n)
     close = _CloseUps(findings, humanoid, qpos, panels, w, vh) if close_up else None
     base_rgba = np.array(model.geom_rgba, copy=True)

@@ -86,6 +86,19 @@ def _fit(draw: ImageDraw.ImageDraw, text: str, font, width: int) -> str:
 CACHED_STRIPS = 16
 
 
+def active_by_frame(findings: Sequence[Finding], n_frames: int) -> list[tuple[int, ...]]:
+    """The indices of the findings that hold in each frame, in order, per frame 0..n_frames-1.
+
+    Built finding by finding over its own frames (not frame by frame over every
+    finding), so many findings on a long take cost their spans, not their product.
+    """
+    out: list[list[int]] = [[] for _ in range(max(n_frames, 0))]
+    for i, f in enumerate(findings):
+        for k in range(max(f.first_frame, 0), min(f.last_frame, n_frames - 1) + 1):
+            out[k].append(i)
+    return [tuple(a) for a in out]
+
+
 class Overlay:
     """The strip under the view for every frame of one take.
 
@@ -105,6 +118,7 @@ class Overlay:
         self._font2 = _font(round(ch * 0.3))
         self._line2_y = round(ch * 0.55)
         self._base = self._draw_base()
+        self._by_frame: list[tuple[int, ...]] | None = None
         self._cache: dict[tuple[int, ...], Image.Image] = {}
         self._n = max(caption.n_frames, 1)
         self._x = np.round(np.arange(self._n + 1) * w / self._n).astype(int)
@@ -150,6 +164,10 @@ class Overlay:
         return img
 
     def _active(self, frame: int) -> tuple[int, ...]:
+        if self._by_frame is None:
+            self._by_frame = active_by_frame(self.findings, self.caption.n_frames)
+        if 0 <= frame < len(self._by_frame):
+            return self._by_frame[frame]
         return tuple(i for i, f in enumerate(self.findings)
                      if f.first_frame <= frame <= f.last_frame)
 

@@ -60,14 +60,15 @@ SIZE = (640, 480)
 
 def cpu_seconds() -> float:
     """CPU time of this process (every thread) and of its finished children (ffmpeg) [s]."""
-    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
     return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
-def timed(fn) -> tuple[float, float]:
-    """(wall, CPU) seconds of ``fn()``."""
+def timed(fn, *args) -> tuple[float, float]:
+    """(wall, CPU) seconds of ``fn(*args)``."""
     c, t = cpu_seconds(), time.perf_counter()
-    fn()
+    fn(*args)
     return time.perf_counter() - t, cpu_seconds() - c
 
 
@@ -141,10 +142,10 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp)
             for _ in range(a.repeat):
-                best_floor = min(best_floor, timed(lambda: floor(
-                    humanoid, qpos, layout, q, out / "floor.mp4", g.framerate)))
-                best_ours = min(best_ours, timed(lambda: ours(
-                    g, humanoid, findings, layout, q, out, view)))
+                best_floor = min(best_floor, timed(floor, humanoid, qpos, layout, q,
+                                                   out / "floor.mp4", g.framerate))
+                best_ours = min(best_ours, timed(ours, g, humanoid, findings, layout, q, out,
+                                                 view))
         fo, ff = n / best_ours[0], n / best_floor[0]
         ratio = best_ours[0] / best_floor[0]
         cpu = f"CPU {1e3 * best_ours[1] / n:.1f} vs {1e3 * best_floor[1] / n:.1f} ms/frame"

@@ -48,8 +48,8 @@ def test_a_finding_about_nothing_on_the_body_has_no_close_up(humanoid):
 
 
 def test_one_close_up_at_a_time_errors_first_and_the_first_keeps_it(humanoid):
-    fs = [finding("r_wrist", 10, 40, "warning"), finding("r_elbow", 20, 30), finding("l_elbow", 25, 50),
-          finding("take", 0, 79)]
+    fs = [finding("r_wrist", 10, 40, "warning"), finding("r_elbow", 20, 30),
+          finding("l_elbow", 25, 50), finding("take", 0, 79)]
     schedule = inset_schedule(fs, [focus_of(f, humanoid) for f in fs], N)
     assert (schedule[:10] == -1).all() and (schedule[51:] == -1).all()
     assert (schedule[10:20] == 0).all()  # the warning alone

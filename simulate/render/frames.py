@@ -1,4 +1,4 @@
-"""Rendering a take's frames: the humanoid posed frame by frame, findings in colour, the strip under it.
+"""Rendering a take's frames: the humanoid posed frame by frame, findings shown, the strip under it.
 
 :func:`render_frames` is a generator: it owns the offscreen context while it
 runs (closed when it ends or is closed) and yields one new (height, width, 3)

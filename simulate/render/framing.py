@@ -128,7 +128,8 @@ def frame_take(humanoid: Humanoid, qpos: np.ndarray, aspect: float, fovy_deg: fl
             lo[r], hi[r] = np.minimum(lo[r], pts.min(axis=0)), np.maximum(hi[r], pts.max(axis=0))
             for v in azimuths:
                 fits[r, v].add(pts)
-        leg_lo, leg_hi = np.minimum(leg_lo, d.geom_xpos[legs]), np.maximum(leg_hi, d.geom_xpos[legs])
+        leg_lo = np.minimum(leg_lo, d.geom_xpos[legs])
+        leg_hi = np.maximum(leg_hi, d.geom_xpos[legs])
         hands = np.array([d.xpos[h] if h >= 0 else np.zeros(3) for h in hand_ids])
         if last_hands is not None:
             travel += np.linalg.norm(hands - last_hands, axis=1)

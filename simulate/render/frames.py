@@ -133,8 +133,8 @@ class _CloseUps:
             self.corner[i] = inset_corner(np.concatenate(focus), np.concatenate(body), width,
                                           view_height, self.size)
             self.label[i] = inset_label(self.findings[i], self.size)
-        placed = [f for f, focus in zip(self.findings, self.focuses, strict=True) if focus]
-        index = [j for j, focus in enumerate(self.focuses) if focus]
+        index = [j for j, fc in enumerate(self.focuses) if fc is not None]
+        placed = [self.findings[j] for j in index]
         self.active = [tuple(index[j] for j in a) for a in active_by_frame(placed, n)]
 
 
@@ -230,8 +230,10 @@ def _mark(frame: np.ndarray, close: _CloseUps, i: int, inset: int, panels: Seque
     ring, outline = rings
     s = close.size
     box = close.corner.get(inset)
-    for j in close.active[i]:
-        p = close.focuses[j].point(data)[None]  # type: ignore[union-attr]
+    ringed = {(close.focuses[j].body, close.focuses[j].at_joint): close.focuses[j]  # type: ignore[union-attr]
+              for j in close.active[i]}  # one ring per point, however many findings there
+    for focus in ringed.values():
+        p = focus.point(data)[None]
         for panel in panels:
             xy = to_pixels(panel, p, vh)[0]
             if box is not None and box[0] <= xy[0] < box[0] + s and box[1] <= xy[1] < box[1] + s:

@@ -226,7 +226,7 @@ def severity_rgb(finding: Finding) -> tuple[int, int, int]:
 
 
 def inset_label(finding: Finding, width: int) -> np.ndarray:
-    """The line under a close-up: where, the worst value and the limit.
+    """The line under a close-up: where, the worst value and the limit (``r_wrist 55 deg > 51``).
 
     Returns:
         shape (h, width, 3), uint8, h about a tenth of ``width`` (at least 12 px).
@@ -239,6 +239,6 @@ def inset_label(finding: Finding, width: int) -> np.ndarray:
     img = Image.new("RGB", (width, h), severity_rgb(finding))
     d = ImageDraw.Draw(img)
     font = _font(round(h * 0.7))
-    text = f"{finding.where}  {finding.value:.4g} {finding.unit} (limit {finding.limit:.4g})"
+    text = f"{finding.where} {finding.value:.3g} {finding.unit} > {finding.limit:.3g}"
     d.text((3, round(h * 0.1)), _fit(d, text, font, width - 6), font=font, fill=(255, 255, 255))
     return np.asarray(img)

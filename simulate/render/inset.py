@@ -3,13 +3,16 @@
 While a finding is active, the point it is about (a joint's centre; for a
 segment or a pair of segments, the first segment's centre of mass; for a
 stretch of the spine, its middle joint) is ringed in every panel, and a
-close-up camera follows that point from a front three-quarter direction on
-its side of the body, close enough that the segments around it fill the
-inset (a forearm nearly its height, a hand two thirds). The inset sits in the corner
-of the 3D view farthest from where the point is seen during the finding, so
-it never covers what it magnifies. One finding at a time: an error before a
-warning, and the one that started first keeps the inset while it lasts.
-"""
+close-up camera follows that point, close enough that the segments around it
+fill the inset (a forearm nearly its height, a hand four fifths). For a joint
+it looks along the axis the joint swung about at the finding's worst frame
+(:meth:`Focus.facing_bend`: an elbow or a hip bending forward is seen from
+the side), otherwise from a front three-quarter direction on the point's side
+of the body. The inset sits in the corner of the 3D view that covers neither
+the point nor, as far as it can, the body (geom boxes seen during the
+finding), and stays there while the finding lasts. One finding at a time: an
+error before a warning, and the one that started first keeps the inset while
+it lasts."""
 
 from __future__ import annotations
 

@@ -72,6 +72,12 @@ def _add_render(p: argparse.ArgumentParser) -> None:
     add_render_arguments(p)
 
 
+def _add_report(p: argparse.ArgumentParser) -> None:
+    from .commands_report import add_report_arguments
+
+    add_report_arguments(p)
+
+
 def _add_blend(p: argparse.ArgumentParser) -> None:
     from .commands_blend import add_blend_arguments
 
@@ -86,6 +92,8 @@ _COMMANDS = {
     "retarget": ("make a performer's take fit an avatar of other proportions (inverse "
                  "kinematics)", _add_retarget),
     "render": ("render takes to mp4 previews with their findings", _add_render),
+    "report": ("validate takes and write a review site (DIR/index.html): verdicts, videos, "
+               "plots", _add_report),
     "blend": ("make a new take anywhere in a gesture's parameter space by interpolating its "
               "takes", _add_blend),
 }
@@ -173,6 +181,11 @@ def _dispatch(args: argparse.Namespace) -> int:
         return run_info(args)
     if args.command == "model":
         return _run_model(args)
+    if args.command == "report":  # validate, with --report set to --out
+        from .commands_validate import run_validate
+
+        args.report = args.out
+        return run_validate(args)
     if args.command == "render":
         from .commands_render import run_render
 

@@ -60,6 +60,8 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--render", nargs="?", const="renders", default=None, metavar="DIR",
                    help="also write an mp4 preview and a contact sheet per take into DIR "
                    "(default renders/)")
+    p.add_argument("--report", metavar="DIR", default=None, help="also write a review site "
+                   "into DIR: DIR/index.html, with every take's video, findings and plots")
     from .commands_render import add_render_arguments
 
     add_render_arguments(p, paths=False)
@@ -174,6 +176,14 @@ def run_validate(args: argparse.Namespace) -> int:
         try:
             render_validated(list(zip(reports, [g for _, g in results], strict=True)), args,
                              by_path)
+        except GestureLabError as e:
+            print(f"gesturelab: {e}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+    if getattr(args, "report", None) is not None:
+        from .commands_report import write_review
+
+        try:
+            write_review(args, reports, [g for _, g in results], found, profiles)
         except GestureLabError as e:
             print(f"gesturelab: {e}", file=sys.stderr)
             return EXIT_BAD_INPUT

@@ -52,10 +52,20 @@ def frame_velocities(g: Gesture, smoothing_frames: int) -> np.ndarray:
     return vel
 
 
-def check_angular_velocity(g: Gesture, settings: Mapping) -> list[Finding]:
-    """Peak swing and twist speeds per joint against the profile's ceilings."""
-    vel = frame_velocities(g, settings["smoothing_frames"])
-    out: list[Finding] = []
+def segment_speeds(g: Gesture, smoothing_frames: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """What ``angular_velocity`` measures: each joint's swing and twist speed per frame.
+
+    Args:
+        g: the take.
+        smoothing_frames: the velocity smoothing window [frames] (``[angular_velocity]``).
+
+    Returns:
+        joint -> (swing, twist), each shape (frames,) [deg/s]: the speed of the
+        segment's long axis turning, and of its turning about that axis. The
+        root (which turns the whole body) is left out.
+    """
+    vel = frame_velocities(g, smoothing_frames)
+    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for j, name in enumerate(g.joints):
         if name in ("HumanoidRoot", "humanoid_root"):
             continue  # turning the whole body is the root's, not a joint's
@@ -63,6 +73,14 @@ def check_angular_velocity(g: Gesture, settings: Mapping) -> list[Finding]:
         w = vel[:, j]
         twist = np.degrees(np.abs(w @ a))
         swing = np.degrees(np.linalg.norm(w - np.outer(w @ a, a), axis=1))
+        out[name] = (swing, twist)
+    return out
+
+
+def check_angular_velocity(g: Gesture, settings: Mapping) -> list[Finding]:
+    """Peak swing and twist speeds per joint against the profile's ceilings."""
+    out: list[Finding] = []
+    for name, (swing, twist) in segment_speeds(g, settings["smoothing_frames"]).items():
         for what, series, limit, sev in (
                 ("swings", swing, settings["max_swing_deg_s"], settings["swing_severity"]),
                 ("twists", twist, settings["max_twist_deg_s"], settings["twist_severity"])):

@@ -53,6 +53,27 @@ def torque_limits(humanoid: Humanoid, settings: Mapping) -> dict[str, float]:
     return out
 
 
+def torque_magnitudes(torque: np.ndarray, humanoid: Humanoid,
+                      joints: tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
+    """What ``torque`` measures: each joint's torque magnitude per frame.
+
+    Args:
+        torque: (frames, nv) from inverse dynamics [N m] (``Playback.torque``).
+        humanoid: the body the take was played on.
+        joints: the joints (default: every modelled joint but the root).
+
+    Returns:
+        joint -> shape (frames,) [N m], the norm of the joint's 3 torque components.
+    """
+    out: dict[str, np.ndarray] = {}
+    for j in joints or humanoid.joints:
+        if torque_group(j) is None or j not in humanoid.joints:
+            continue
+        a = humanoid.dof_address(j)
+        out[j] = np.linalg.norm(torque[:, a:a + 3], axis=1)
+    return out
+
+
 def check_torques(torque: np.ndarray, humanoid: Humanoid, settings: Mapping,
                   joints: tuple[str, ...] | None = None) -> list[Finding]:
     """Runs of frames where a joint's torque magnitude exceeds its limit.
@@ -64,11 +85,9 @@ def check_torques(torque: np.ndarray, humanoid: Humanoid, settings: Mapping,
     limits = torque_limits(humanoid, settings)
     who = f"this {humanoid.mass:g} kg {humanoid.sex} avatar"
     out: list[Finding] = []
-    for j in joints or tuple(limits):
+    for j, mag in torque_magnitudes(torque, humanoid, joints or tuple(limits)).items():
         if j not in limits:
             continue
-        a = humanoid.dof_address(j)
-        mag = np.linalg.norm(torque[:, a:a + 3], axis=1)
 
         def message(worst, lim, f0, f1, w, j=j):
             return f"{j} needs {worst:.0f} N m at {span(f0, f1)} (limit {lim:.0f} N m for {who})"

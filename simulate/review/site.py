@@ -1,0 +1,405 @@
+"""Building the review site of a validation run: videos, plots, tables and pages in one folder.
+
+:func:`build_review` takes what ``validate`` found (a report and the take per
+file) and writes ``DIR/index.html`` (the library), ``DIR/take-STEM.html`` per
+take, ``DIR/gesture-NAME.html`` per gesture of several takes and
+``DIR/blend-STEM.html`` per failing sampled blend, with the videos and contact
+sheets in ``DIR/media/``, the plots in ``DIR/plots/`` and the stylesheet and
+script in ``DIR/assets/``. Outputs whose inputs did not change since the last
+build into the same folder are reused (:mod:`.keys`). The plots are drawn in
+a worker process while the videos render.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import time
+from collections.abc import Mapping, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+
+from gesturelab.model.gesture import Gesture
+from gesturelab.model.humanoid import Humanoid
+
+from ..render.batch import render_take
+from ..render.gl import choose_backend
+from ..render.layout import layout_for
+from ..render.names import output_stems, safe_stem
+from ..render.quality import quality as quality_named
+from ..report import TakeReport
+from ..settings import Profile, default_profile
+from .gesture_view import GestureView, gesture_view, point_label, point_stem
+from .keys import MANIFEST, Manifest, body_digest, file_digest, output_key
+from .pages import (BlendEntry, TakeEntry, VideoRef, blend_page, gesture_page, index_page,
+                    take_page, worst_rank)
+from .take_plots import plot_job
+
+_ASSETS = ("review.css", "review.js")
+
+
+@dataclass(frozen=True)
+class ReviewSite:
+    """What a build wrote.
+
+    Attributes:
+        folder: the site's folder.
+        index: its ``index.html``.
+        takes: takes shown (unreadable ones included).
+        made: outputs made by this build (``video:STEM``, ``plots:STEM``, ``blend:STEM``, ...).
+        reused: outputs reused from the previous build.
+        seconds: wall time by step [s]: ``videos`` (take videos and side-by-side videos),
+            ``blend_videos``, ``gestures`` (consistency tables and blend maps), ``plots``
+            (waiting for the plot worker after the videos), ``pages``, ``total``.
+    """
+
+    folder: Path
+    index: Path
+    takes: int
+    made: tuple[str, ...]
+    reused: tuple[str, ...]
+    seconds: dict[str, float] = field(default_factory=dict)
+
+
+def _copy_assets(folder: Path) -> None:
+    d = folder / "assets"
+    d.mkdir(parents=True, exist_ok=True)
+    src = resources.files("gesturelab.simulate.review") / "static"
+    for name in _ASSETS:
+        data = (src / name).read_text(encoding="utf-8")
+        target = d / name
+        if not target.is_file() or target.read_text(encoding="utf-8") != data:
+            from gesturelab.model.files import write_text_atomic
+
+            write_text_atomic(target, data)
+
+
+def _profile_of(profiles: Profile | Mapping[str, Profile] | None, path: str) -> Profile:
+    if isinstance(profiles, Profile):
+        return profiles
+    if isinstance(profiles, Mapping) and path in profiles:
+        return profiles[path]
+    return default_profile()
+
+
+def _read_again(report: TakeReport) -> Gesture | None:
+    from ..validation import read_take_report
+
+    return read_take_report(report.path)[1]
+
+
+@dataclass
+class _Take:
+    """One readable take while the site is built."""
+
+    index: int
+    report: TakeReport
+    gesture: Gesture
+    stem: str
+    profile: Profile
+    humanoid: Humanoid
+    body: str
+    digest: str
+    root: str
+    entry: dict = field(default_factory=dict)
+
+
+def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
+                 out_dir: str | os.PathLike[str], *,
+                 profiles: Profile | Mapping[str, Profile] | None = None,
+                 roots: Sequence[str] | None = None, size: tuple[int, int] = (640, 480),
+                 quality: str = "fast", avatar: str | None = None, performer: str | None = None,
+                 blend_grid: int | None = None, backend: str | None = None,
+                 plot_worker: bool = True, title: str = "gesturelab review") -> ReviewSite:
+    """Write the review site of a validation run (see the module docstring).
+
+    Args:
+        items: (report, take or None) per file, as ``validate`` made them; a
+            readable report without its take is read again.
+        out_dir: the site's folder (created; earlier outputs there are reused when
+            still valid, and those no take needs any more are removed).
+        profiles: the settings of each take (one for all, or by report path;
+            default: the bundled profile).
+        roots: the library root of each item (takes of one gesture share a root
+            and a name); default: each take's folder.
+        size: video frame size (width, height) [px].
+        quality: ``fast`` or ``high``.
+        avatar: the ``--avatar`` body profile the takes were checked on, or None.
+        performer: the ``--performer`` body profile; with ``avatar``, every take
+            also gets a video of it on both bodies side by side.
+        blend_grid: sample points per parameter of the blend-space maps (None:
+            the settings' ``[blend] grid_points``; 0: no maps).
+        backend: the OpenGL backend (default: chosen automatically).
+        plot_worker: draw the plots in a worker process while videos render
+            (False: in this process, after the videos).
+        title: the library page's title.
+
+    Returns:
+        What was written and how long each step took.
+
+    Raises:
+        GLUnavailableError: no offscreen OpenGL backend works.
+        RenderError: a video could not be written.
+    """
+    t_start = time.monotonic()
+    seconds: dict[str, float] = {}
+    folder = Path(out_dir)
+    (folder / "media").mkdir(parents=True, exist_ok=True)
+    (folder / "plots").mkdir(parents=True, exist_ok=True)
+    _copy_assets(folder)
+    earlier = (folder / MANIFEST).is_file()  # a folder an earlier build wrote
+    manifest = Manifest.load(folder)
+    layout = layout_for(*size)
+    q = quality_named(quality)
+    render_opts = {"size": list(size), "quality": quality, "avatar": avatar,
+                   "performer": performer}
+    stems = output_stems([r.path for r, _ in items])
+    from ..validation import checking_humanoid, humanoid_for
+
+    takes: list[_Take] = []
+    for i, ((report, g), stem) in enumerate(zip(items, stems, strict=True)):
+        if report.error is not None:
+            continue
+        g = g if g is not None else _read_again(report)
+        if g is None:
+            continue
+        prof = _profile_of(profiles, report.path)
+        humanoid = checking_humanoid(report.path, prof, avatar)[0]
+        root = roots[i] if roots is not None else str(Path(report.path).parent)
+        takes.append(_Take(i, report, g, stem, prof, humanoid, body_digest(humanoid),
+                           file_digest(report.path), root))
+    keep: list[str] = []
+
+    # Plots: reused, or drawn in the worker while the videos render below.
+    pool = None
+    futures: dict[str, Future] = {}
+    inline: list[tuple[str, tuple]] = []
+    for t in takes:
+        name = f"plots:{t.stem}"
+        key = output_key("plots", takes=[t.digest], profile=t.profile.to_dict(), body=t.body,
+                         findings=t.report.findings)
+        keep.append(name)
+        hit = manifest.lookup(name, key)
+        if hit is not None:
+            t.entry["plots"] = hit
+            continue
+        job = (t.gesture, t.profile.to_dict(), t.report.path, avatar, t.report.findings,
+               str(folder / "plots"), t.stem)
+        if plot_worker:
+            if pool is None:
+                pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+            futures[name] = pool.submit(plot_job, job)
+        else:
+            inline.append((name, job))
+        t.entry["plots_key"] = key
+    try:
+        # Gestures of several takes: consistency tables and blend maps.
+        t0 = time.monotonic()
+        groups: dict[tuple[str, str], list[_Take]] = {}
+        for t in takes:
+            groups.setdefault((t.root, t.gesture.name), []).append(t)
+        views: list[tuple[GestureView, list[_Take], str]] = []
+        gstems = output_stems([f"{root}/{name}" for root, name in groups])
+        for ((root, name), members), gstem in zip(groups.items(), gstems, strict=True):
+            if len(members) < 2:
+                continue
+            prof = members[0].profile
+            view = gesture_view(name, [(t.report.path, t.gesture) for t in members], prof,
+                                humanoid_for(prof, avatar),
+                                {t.report.path: list(t.report.findings) for t in members},
+                                blend_grid=blend_grid)
+            views.append((view, members, f"gesture-{gstem}"))
+        seconds["gestures"] = time.monotonic() - t0
+
+        backend = backend or (choose_backend() if takes else None)
+        # Take videos (and side by side on the performer's and avatar's bodies).
+        t0 = time.monotonic()
+        for t in takes:
+            name = f"video:{t.stem}"
+            keep.append(name)
+            key = output_key("video", takes=[t.digest], profile=t.profile.to_dict(), body=t.body,
+                             findings=t.report.findings, extra=render_opts)
+            video, sheet = f"media/{t.stem}.mp4", f"media/{t.stem}.png"
+            if manifest.lookup(name, key) is None:
+                render_take(t.gesture, t.humanoid, t.report.findings, video=folder / video,
+                            sheet=folder / sheet, layout=layout, quality=q,
+                            verdict=t.report.verdict, backend=backend, take=t.report.path)
+                manifest.record(name, key, [video, sheet])
+            t.entry["video"] = VideoRef(video, t.gesture.n_frames, t.gesture.framerate,
+                                        "validation video")
+            t.entry["sheet"] = sheet
+            if performer is not None and avatar is not None:
+                t.entry["side_by_side"] = _side_by_side(t, folder, manifest, keep, performer,
+                                                        avatar, size, q, backend, render_opts)
+        seconds["videos"] = time.monotonic() - t0
+
+        # Failing blends: their videos.
+        t0 = time.monotonic()
+        blend_entries: dict[str, dict[tuple[int, ...], BlendEntry]] = {}
+        for view, members, _page_name in views:
+            bm = view.blend
+            if bm is None:
+                continue
+            mine = blend_entries.setdefault(view.name + "\0" + members[0].root, {})
+            humanoid = humanoid_for(members[0].profile, avatar)
+            body = body_digest(humanoid)
+            for c in bm.failing():
+                stem = safe_stem(point_stem(view.name, bm.parameters, c.point))
+                name = f"blend:{stem}"
+                keep.append(name)
+                key = output_key("blend", takes=sorted(t.digest for t in members),
+                                 profile=members[0].profile.to_dict(), body=body,
+                                 findings=c.findings,
+                                 extra={**render_opts, "point": list(c.point)})
+                video = f"media/blend_{stem}.mp4"
+                hit = manifest.lookup(name, key)
+                if hit is None:
+                    g = bm.blender.blend(dict(zip(bm.parameters, c.point, strict=True)))
+                    render_take(g, humanoid, c.findings, video=folder / video, sheet=None,
+                                layout=layout, quality=q, verdict=c.verdict, backend=backend,
+                                take=f"{view.name} at {point_label(bm.parameters, c.point)}")
+                    hit = manifest.record(name, key, [video], frames=g.n_frames,
+                                          framerate=g.framerate)
+                mine[c.index] = BlendEntry(view.name, bm.parameters, c, stem,
+                                           VideoRef(video, int(hit["frames"]),
+                                                    float(hit["framerate"]),
+                                                    f"blend at {point_label(bm.parameters, c.point)}"))
+        seconds["blend_videos"] = time.monotonic() - t0
+
+        # Plots: collect the worker's (or draw them now).
+        t0 = time.monotonic()
+        done = {name: plot_job(job) for name, job in inline}
+        done.update({name: fut.result() for name, fut in futures.items()})
+        for t in takes:
+            name = f"plots:{t.stem}"
+            if name in done:
+                out = done[name]
+                manifest.record(name, t.entry["plots_key"],
+                                [f"plots/{f}" for f, _ in out["figures"]],
+                                figures=out["figures"], rows=out["rows"])
+            t.entry["plots"] = manifest.entries[name]
+        seconds["plots"] = time.monotonic() - t0
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    # Pages.
+    t0 = time.monotonic()
+    by_index = {t.index: t for t in takes}
+    gesture_of: dict[int, str] = {}
+    for view, members, page_name in views:
+        for t in members:
+            gesture_of[t.index] = f"{page_name}.html"
+    entries: list[TakeEntry] = []
+    for i, ((report, _), stem) in enumerate(zip(items, stems, strict=True)):
+        t = by_index.get(i)
+        if t is None:
+            entries.append(TakeEntry(report, stem))
+            continue
+        p = t.entry.get("plots", {})
+        entries.append(TakeEntry(report, stem, gesture_of.get(i), t.entry.get("video"),
+                                 t.entry.get("sheet"), t.entry.get("side_by_side"),
+                                 tuple(tuple(f) for f in p.get("figures", ())),
+                                 tuple(p.get("rows", ()))))
+    entry_of = {x.report.path: x for x in entries}
+    gestures_index = []
+    from gesturelab.model.files import write_text_atomic
+
+    for view, members, page_name in views:
+        mine = blend_entries.get(view.name + "\0" + members[0].root, {})
+        for t in members:  # a take's blend findings play the blend where they are worst
+            x = entry_of[t.report.path]
+            videos, pages = {}, {}
+            for k, f in enumerate(x.report.findings):
+                if f.check != "blend" or view.blend is None:
+                    continue
+                c = view.blend.cell_of(f)
+                if c is not None and c.index in mine:
+                    b = mine[c.index]
+                    videos[k] = replace(b.video, label=f"the blend where it is worst: "
+                                        f"{point_label(b.parameters, c.point)}")
+                    pages[k] = b.page
+            if videos:
+                entry_of[t.report.path] = replace(x, blend_videos=videos, blend_pages=pages)
+        member_entries = [entry_of[t.report.path] for t in members]
+        verdict = "fail" if any(x.report.verdict == "fail" for x in member_entries) else "pass"
+        gestures_index.append((view.name, verdict, f"{page_name}.html"))
+        write_text_atomic(folder / f"{page_name}.html",
+                          gesture_page(view, member_entries, mine, f"{page_name}.html"))
+        for b in mine.values():
+            write_text_atomic(folder / b.page, blend_page(b, f"{page_name}.html"))
+    entries = [entry_of[x.report.path] for x in entries]
+    for x in entries:
+        write_text_atomic(folder / x.page, take_page(x))
+    notes = [f"{len(manifest.made)} outputs made, {len(manifest.reused)} reused from the last "
+             f"build into this folder (a take's video and plots are reused while the take, its "
+             f"settings, its body and its findings are the same)",
+             f"videos {size[0]}x{size[1]}, quality {quality}" +
+             (f", avatar {avatar}" if avatar else "") +
+             (f", performer {performer}" if performer else "")]
+    sources = sorted({s for x in entries for s in x.report.profile_sources})
+    if sources:
+        notes.append("settings: " + ", ".join(sources))
+    index = folder / "index.html"
+    write_text_atomic(index, index_page(title, sorted(entries, key=lambda x: worst_rank(x.report)),
+                                        gestures_index, notes))
+    written = {index.name} | {x.page for x in entries} | {f"{p}.html" for _, _, p in views} | {
+        b.page for mine in blend_entries.values() for b in mine.values()}
+    _remove_stale(folder, manifest, keep, written, earlier)
+    manifest.save(keep)
+    seconds["pages"] = time.monotonic() - t0
+    seconds["total"] = time.monotonic() - t_start
+    return ReviewSite(folder, index, len(items), tuple(manifest.made), tuple(manifest.reused),
+                      seconds)
+
+
+def _side_by_side(t: _Take, folder: Path, manifest: Manifest, keep: list[str], performer: str,
+                  avatar: str, size: tuple[int, int], q, backend: str | None,
+                  render_opts: dict) -> VideoRef:
+    """The take on the performer's body and on the avatar's, side by side (made or reused)."""
+    from ..render.side_by_side import Panel, render_side_by_side
+    from ..validation import check_gesture, humanoid_for
+
+    name = f"side:{t.stem}"
+    keep.append(name)
+    on_performer = humanoid_for(t.profile, performer)
+    key = output_key("side", takes=[t.digest], profile=t.profile.to_dict(),
+                     body=t.body + body_digest(on_performer), findings=t.report.findings,
+                     extra=render_opts)
+    video = f"media/{t.stem}_side_by_side.mp4"
+    if manifest.lookup(name, key) is None:
+        found = tuple(check_gesture(t.gesture, on_performer, t.profile))
+        panels = [Panel(f"performer: {performer}", t.gesture, on_performer, found,
+                        "fail" if any(f.severity == "error" for f in found) else "pass"),
+                  Panel(f"avatar: {avatar}", t.gesture, t.humanoid, t.report.findings,
+                        t.report.verdict)]
+        render_side_by_side(panels, folder / video, size=size, quality=q, backend=backend)
+        manifest.record(name, key, [video])
+    return VideoRef(video, t.gesture.n_frames, t.gesture.framerate,
+                    f"performer ({performer}) and avatar ({avatar}) side by side")
+
+
+def _remove_stale(folder: Path, manifest: Manifest, keep: Sequence[str],
+                  pages: set[str], earlier: bool) -> None:
+    """Delete what earlier builds wrote that this one does not need: media and plots of
+    outputs no take needs any more, and pages of takes, gestures and blends no longer
+    there (only in a folder an earlier build left its manifest in)."""
+    if not earlier:
+        return
+    wanted = {f for k in keep for f in manifest.entries.get(k, {}).get("files", [])}
+    for name, entry in list(manifest.entries.items()):
+        if name in keep:
+            continue
+        for f in entry.get("files", []):
+            p = folder / f
+            if f not in wanted and p.is_file() and p.parent.name in ("media", "plots") \
+                    and p.resolve().parent.parent == folder.resolve():
+                p.unlink()
+    for p in folder.glob("*.html"):
+        if p.name not in pages and p.name.startswith(("take-", "gesture-", "blend-")):
+            p.unlink()
+
+
+__all__ = ["MANIFEST", "ReviewSite", "build_review"]

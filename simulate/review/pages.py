@@ -165,7 +165,7 @@ def index_page(title: str, entries: Sequence[TakeEntry], gestures: Sequence[tupl
         out.append("</ul>")
     if gestures:
         out.append("<h2>Gestures of several takes</h2><p>")
-        out.append(" &middot; ".join(f'<a href="{e(p)}">{e(g)}</a> {_verdict(v)}'
+        out.append(" &middot; ".join(f'<a class="gesture-link" href="{e(p)}">{e(g)}</a> {_verdict(v)}'
                                      for g, v, p in gestures))
         out.append("</p>")
     opts = lambda vals: "".join(f'<option value="{e(v)}">{e(v)}</option>' for v in vals)  # noqa

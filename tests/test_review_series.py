@@ -1,0 +1,119 @@
+"""The series the review page plots are what the checks measured: findings where, and only
+where, a series is beyond its limit; torques as MuJoCo's mj_inverse gives them."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from gesturelab.model.gst import read_gst
+from gesturelab.simulate.checks.joint_limit import check_joint_limits
+from gesturelab.simulate.checks.motion import check_angular_velocity
+from gesturelab.simulate.checks.ranges import frame_ranges
+from gesturelab.simulate.checks.torque import check_torques
+from gesturelab.simulate.playback import play
+from gesturelab.simulate.review.plots import chosen_series, findings_of
+from gesturelab.simulate.review.series import take_series
+from gesturelab.simulate.review.take_plots import series_row
+from gesturelab.simulate.settings import default_profile
+
+from conftest import GESTURES
+from takes import min_jerk, plateau, rot, take
+
+N = 80
+
+
+@pytest.fixture(scope="module")
+def profile():
+    return default_profile()
+
+
+def _hyperextended():
+    """The right elbow bent 48 deg backwards over frames 30-45 (limit 10 + 10 margin)."""
+    return take({"r_shoulder": rot([-1, 0, 0], min_jerk(N, 0, 40, 30.0)),
+                 "r_elbow": rot([1, 0, 0], plateau(N, 30, 45, 48.0, ramp=8))})
+
+
+def _whipped():
+    """The right forearm swung 165 deg in 3 frames and back: 2750 deg/s, above 2500."""
+    sw = np.zeros(N)
+    sw[40:44] = np.linspace(0, 165, 4)
+    sw[44:48] = np.linspace(165, 0, 4)
+    return take({"r_elbow": rot([-1, 0, 0], sw)})
+
+
+def _beyond(s) -> np.ndarray:
+    out = s.values > s.upper
+    if s.lower is not None:
+        out |= s.values < s.lower
+    return out
+
+
+@pytest.mark.parametrize("make, caught", [(_hyperextended, "joint_limit"),
+                                          (_whipped, "angular_velocity")])
+def test_findings_are_where_the_series_are_beyond_their_limits(make, caught, profile, humanoid):
+    g = make()
+    ts = take_series(g, humanoid, profile)
+    found = (check_joint_limits(g, profile["joint_limit"])
+             + check_angular_velocity(g, profile["angular_velocity"]))
+    assert caught in {f.check for f in found}  # the injected defect is caught ...
+    for check, series in (("joint_limit", ts.angles), ("angular_velocity", ts.speeds)):
+        mine = [f for f in found if f.check == check]
+        for f in mine:  # ... every finding is about a series beyond its limit at its worst frame
+            about = [s for s in series if f in findings_of(s, mine)]
+            assert about, f"no series for {f.message}"
+            assert all(_beyond(s)[f.worst_frame] for s in about)
+        for s in series:  # ... and every run beyond a limit is a finding
+            ranges = frame_ranges(_beyond(s), join_gap=2)
+            spans = [(f.first_frame, f.last_frame) for f in findings_of(s, mine)]
+            assert ranges == spans, (s.where, s.label)
+
+
+def test_a_plausible_take_has_no_series_beyond_its_limits(profile, humanoid):
+    g = read_gst(GESTURES / "wave" / "wave.gst").gesture
+    ts = take_series(g, humanoid, profile)
+    assert ts.angles and ts.speeds and ts.torques
+    for s in ts.angles + ts.speeds + ts.torques:
+        assert not _beyond(s).any(), (s.where, s.label)
+        assert 0.0 <= s.peak_ratio < 1.0
+    # ... and the measures move: the wave lifts the arm
+    elevation = next(s for s in ts.angles if s.where == "r_shoulder" and s.label == "elevated")
+    assert np.ptp(elevation.values) > 45.0
+
+
+def test_torque_series_are_mj_inverse_torques(profile, humanoid):
+    g = _hyperextended()
+    ts = take_series(g, humanoid, profile)
+    t = profile["torque"]
+    pb = play(g, humanoid, window_s=float(t["smoothing_window_s"]),
+              order=int(t["smoothing_order"]), contacts=False)
+    m = humanoid.model
+    d = mujoco.MjData(m)
+    flags = m.opt.disableflags
+    m.opt.disableflags = flags | int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    try:
+        oracle = np.zeros((g.n_frames, m.nv))
+        for i in range(g.n_frames):
+            d.qpos[:], d.qvel[:], d.qacc[:] = pb.qpos[i], pb.qvel[i], pb.qacc[i]
+            mujoco.mj_inverse(m, d)
+            oracle[i] = d.qfrc_inverse
+    finally:
+        m.opt.disableflags = flags
+    assert {s.where for s in ts.torques} == {"r_shoulder", "r_elbow"}
+    for s in ts.torques:
+        a = humanoid.dof_address(s.where)
+        np.testing.assert_allclose(s.values, np.linalg.norm(oracle[:, a:a + 3], axis=1),
+                                   rtol=1e-9, atol=1e-9)
+    assert check_torques(pb.torque, humanoid, t) == []  # a slow take: no torque finding
+
+
+def test_panels_put_series_with_findings_first(profile, humanoid):
+    g = _hyperextended()
+    ts = take_series(g, humanoid, profile)
+    found = check_joint_limits(g, profile["joint_limit"])
+    first = chosen_series(ts.angles, found, max_panels=2)[0]
+    assert (first.where, first.label) == ("r_elbow", "flexed (+) / hyperextended (-)")
+    row = series_row(first, True)
+    assert row.limit == pytest.approx(-20.0) and row.peak == pytest.approx(-48.0, abs=0.5)
+    assert row.percent == pytest.approx(240.0, abs=3.0)

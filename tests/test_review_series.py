@@ -36,11 +36,12 @@ def _hyperextended():
 
 
 def _whipped():
-    """The right forearm swung 165 deg in 3 frames and back: 2750 deg/s, above 2500."""
+    """The right arm flung forward, up and over, 60 deg a frame for 4 frames: 3000 deg/s
+    (the 3-frame smoothing keeps it above the 2500 deg/s ceiling)."""
     sw = np.zeros(N)
-    sw[40:44] = np.linspace(0, 165, 4)
-    sw[44:48] = np.linspace(165, 0, 4)
-    return take({"r_elbow": rot([-1, 0, 0], sw)})
+    sw[40:45] = np.linspace(0, 240, 5)
+    sw[45:] = 240.0
+    return take({"r_shoulder": rot([-1, 0, 0], sw)})
 
 
 def _beyond(s) -> np.ndarray:

@@ -15,7 +15,6 @@ import shutil
 from pathlib import Path
 
 import pytest
-
 from conftest import GESTURES
 
 CHROMIUM = os.environ.get("GESTURELAB_CHROMIUM", "/usr/bin/chromium")

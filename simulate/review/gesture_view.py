@@ -20,11 +20,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-
 from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid
 
-from ..blend import BlendError, Blender, MotionSettings, blender, joint_motions
+from ..blend import Blender, BlendError, MotionSettings, blender, joint_motions
 from ..blend.events import JointMotion
 from ..blend.grid import validate_blend_space
 from ..findings import Finding

@@ -165,8 +165,8 @@ def index_page(title: str, entries: Sequence[TakeEntry], gestures: Sequence[tupl
         out.append("</ul>")
     if gestures:
         out.append("<h2>Gestures of several takes</h2><p>")
-        out.append(" &middot; ".join(f'<a class="gesture-link" href="{e(p)}">{e(g)}</a> {_verdict(v)}'
-                                     for g, v, p in gestures))
+        out.append(" &middot; ".join(f'<a class="gesture-link" href="{e(p)}">{e(g)}</a> '
+                                     f'{_verdict(v)}' for g, v, p in gestures))
         out.append("</p>")
     opts = lambda vals: "".join(f'<option value="{e(v)}">{e(v)}</option>' for v in vals)  # noqa
     out.append('<h2>Takes</h2><div class="filters">'
@@ -374,8 +374,8 @@ def gesture_page(view: GestureView, takes: Sequence[TakeEntry],
     """The gesture view: takes side by side, consistency table, blend-space map(s)."""
     pages = {x.report.path: x.page for x in takes}
     by_path = {x.report.path: x for x in takes}
-    out = [f'<h2>Takes side by side</h2><p><button id="play-all" type="button">play all from '
-           f'the start</button></p><div class="side">']
+    out = ['<h2>Takes side by side</h2><p><button id="play-all" type="button">play all from '
+           'the start</button></p><div class="side">']
     for i, x in enumerate(takes):
         r = x.report
         vid = f"side-{i}"

@@ -33,8 +33,16 @@ from ..report import TakeReport
 from ..settings import Profile, default_profile
 from .gesture_view import GestureView, gesture_view, point_label, point_stem
 from .keys import MANIFEST, Manifest, body_digest, file_digest, output_key
-from .pages import (BlendEntry, TakeEntry, VideoRef, blend_page, gesture_page, index_page,
-                    take_page, worst_rank)
+from .pages import (
+    BlendEntry,
+    TakeEntry,
+    VideoRef,
+    blend_page,
+    gesture_page,
+    index_page,
+    take_page,
+    worst_rank,
+)
 from .take_plots import plot_job
 
 _ASSETS = ("review.css", "review.js")
@@ -200,9 +208,9 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
         groups: dict[tuple[str, str], list[_Take]] = {}
         for t in takes:
             groups.setdefault((t.root, t.gesture.name), []).append(t)
-        views: list[tuple[GestureView, list[_Take], str]] = []
+        views: list[tuple[GestureView, list[_Take], str]] = []  # (view, takes, page stem)
         gstems = output_stems([f"{root}/{name}" for root, name in groups])
-        for ((root, name), members), gstem in zip(groups.items(), gstems, strict=True):
+        for ((_root, name), members), gstem in zip(groups.items(), gstems, strict=True):
             if len(members) < 2:
                 continue
             prof = members[0].profile
@@ -238,7 +246,7 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
         # Failing blends: their videos.
         t0 = time.monotonic()
         blend_entries: dict[str, dict[tuple[int, ...], BlendEntry]] = {}
-        for view, members, _page_name in views:
+        for view, members, page_name in views:
             bm = view.blend
             if bm is None:
                 continue
@@ -246,7 +254,8 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
             humanoid = humanoid_for(members[0].profile, avatar)
             body = body_digest(humanoid)
             for c in bm.failing():
-                stem = safe_stem(point_stem(view.name, bm.parameters, c.point))
+                stem = safe_stem(point_stem(page_name[len("gesture-"):], bm.parameters,
+                                            c.point))
                 name = f"blend:{stem}"
                 keep.append(name)
                 key = output_key("blend", takes=sorted(t.digest for t in members),
@@ -262,10 +271,9 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
                                 take=f"{view.name} at {point_label(bm.parameters, c.point)}")
                     hit = manifest.record(name, key, [video], frames=g.n_frames,
                                           framerate=g.framerate)
-                mine[c.index] = BlendEntry(view.name, bm.parameters, c, stem,
-                                           VideoRef(video, int(hit["frames"]),
-                                                    float(hit["framerate"]),
-                                                    f"blend at {point_label(bm.parameters, c.point)}"))
+                ref = VideoRef(video, int(hit["frames"]), float(hit["framerate"]),
+                               f"blend at {point_label(bm.parameters, c.point)}")
+                mine[c.index] = BlendEntry(view.name, bm.parameters, c, stem, ref)
         seconds["blend_videos"] = time.monotonic() - t0
 
         # Plots: collect the worker's (or draw them now).
@@ -289,7 +297,7 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
     t0 = time.monotonic()
     by_index = {t.index: t for t in takes}
     gesture_of: dict[int, str] = {}
-    for view, members, page_name in views:
+    for _view, members, page_name in views:
         for t in members:
             gesture_of[t.index] = f"{page_name}.html"
     entries: list[TakeEntry] = []

@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
 from gesturelab.model.gesture import Gesture
 
 from ..findings import Finding

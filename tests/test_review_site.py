@@ -1,0 +1,138 @@
+"""``validate --report DIR`` / ``gesturelab report --out DIR``: the files of the review site,
+its verdicts and exit codes, no network in it, and rebuilding only what changed."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from gesturelab.model.gesture import make_gesture
+from gesturelab.model.gst import write_gst
+from gesturelab.simulate.cli import main
+from gesturelab.simulate.render import gl
+from gesturelab.simulate.render.exceptions import GLUnavailableError
+from takes import FPS, min_jerk, plateau, rot
+
+N = 40
+SIZE = ["--size", "160x120", "--blend-grid", "3"]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def needs_gl():
+    try:
+        why = gl.probe_backend(gl.choose_backend())
+    except GLUnavailableError as e:
+        why = str(e)
+    if why is not None:
+        pytest.skip(f"no offscreen OpenGL: {why}")
+
+
+def _lift(size: float, amplitude: float):
+    r = rot([-1, 0, 0], min_jerk(N, 0, N - 1, amplitude))
+    return make_gesture("lift", {"size": size}, FPS, ["r_shoulder"], r[:, None])
+
+
+def _bad(angle: float = 48.0):
+    r = rot([1, 0, 0], plateau(N, 15, 25, angle, ramp=8))
+    return make_gesture("bad", {}, FPS, ["r_elbow"], r[:, None])
+
+
+def _library(d: Path) -> Path:
+    d.mkdir(parents=True, exist_ok=True)
+    write_gst(_lift(0.0, 30.0), d / "lift_small.gst")
+    write_gst(_lift(1.0, 50.0), d / "lift_big.gst")
+    write_gst(_bad(), d / "bad.gst")
+    return d
+
+
+def _run(capsys, *argv: str) -> tuple[int, str]:
+    code = main(list(argv))
+    return code, capsys.readouterr().out
+
+
+def _counts(out: str) -> tuple[int, int]:
+    m = re.search(r"(\d+) outputs made, (\d+) reused", out)
+    assert m, out
+    return int(m[1]), int(m[2])
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory) -> tuple[int, Path]:
+    """``gesturelab report`` on the small library: (exit code, site folder)."""
+    tmp = tmp_path_factory.mktemp("built")
+    lib = _library(tmp / "lib")
+    site = tmp / "site"
+    return main(["report", str(lib), "--out", str(site), *SIZE]), site
+
+
+def test_the_site_has_a_page_per_take_and_gesture_and_its_media(built):
+    code, site = built
+    assert code == 1  # bad.gst is hyperextended
+    names = {p.name for p in site.iterdir()}
+    assert {"index.html", "take-bad.html", "take-lift_small.html", "take-lift_big.html",
+            "gesture-lift.html", "assets", "media", "plots", "review-manifest.json"} <= names
+    assert {p.name for p in (site / "media").iterdir()} >= {"bad.mp4", "bad.png",
+                                                           "lift_small.mp4", "lift_big.mp4"}
+    assert {p.name for p in (site / "plots").iterdir()} >= {"bad_angles.svg", "bad_speeds.svg",
+                                                           "bad_torques.svg"}
+    index = (site / "index.html").read_text()
+    assert index.count('<tr data-verdict="fail"') == 1
+    assert index.count('<tr data-verdict="pass"') == 2
+    bad = (site / "take-bad.html").read_text()
+    assert 'data-first="' in bad and "hyperextended" in bad
+    assert 'src="media/bad.mp4"' in bad and 'src="plots/bad_angles.svg"' in bad
+    gesture = (site / "gesture-lift.html").read_text()
+    assert gesture.count('class="cell ') == 3  # the blend map: size 0, 0.5, 1
+    assert "Consistency" in gesture
+
+
+def test_nothing_in_the_site_reaches_the_network(built):
+    _, site = built
+    texts = [p.read_text() for p in site.rglob("*") if p.suffix in (".html", ".js", ".css")]
+    assert len(texts) >= 6
+    for text in texts:
+        assert not re.search(r"(https?:)?//[a-z0-9.-]+\.[a-z]{2,}/", text, re.I), \
+            re.search(r"(https?:)?//[a-z0-9.-]+\.[a-z]{2,}/", text, re.I)
+        for ref in re.findall(r'(?:src|href)="([^"]+)"', text):
+            assert not ref.startswith(("/", "http:", "https:", "file:")), ref
+            target = ref.split("#")[0]
+            if target:
+                assert (site / target).is_file(), f"broken link {ref}"
+
+
+def test_an_unreadable_take_is_that_takes_row_and_exit_2(tmp_path, capsys):
+    lib = _library(tmp_path / "lib")
+    (lib / "broken.gst").write_text("not a take\n")
+    site = tmp_path / "site"
+    code, _ = _run(capsys, "validate", str(lib), "--report", str(site), *SIZE)
+    assert code == 2
+    index = (site / "index.html").read_text()
+    assert index.count('<tr data-verdict="unreadable"') == 1
+    assert "unreadable" in (site / "take-broken.html").read_text()
+
+
+def test_a_rebuild_reuses_what_did_not_change_and_remakes_what_did(tmp_path, capsys):
+    lib = _library(tmp_path / "lib")
+    site = tmp_path / "site"
+    _, out = _run(capsys, "validate", str(lib), "--report", str(site), *SIZE)
+    made, reused = _counts(out)
+    assert made >= 6 and reused == 0  # 3 videos, 3 sets of plots (and the failing blends)
+    video = site / "media" / "lift_small.mp4"
+    stamp = video.stat().st_mtime_ns
+    _, out = _run(capsys, "validate", str(lib), "--report", str(site), *SIZE)
+    assert _counts(out) == (0, made)
+    assert video.stat().st_mtime_ns == stamp
+    write_gst(_bad(60.0), lib / "bad.gst")  # one take changed: its video and plots only
+    _, out = _run(capsys, "validate", str(lib), "--report", str(site), *SIZE)
+    assert _counts(out) == (2, made - 2)
+    assert "60 deg" in (site / "take-bad.html").read_text()
+    _, out = _run(capsys, "validate", str(lib), "--report", str(site), *SIZE, "--quality",
+                  "high")  # another quality: every video again, the plots stay
+    assert _counts(out) == (3, made - 3)
+    (lib / "bad.gst").unlink()  # a take gone: its page and media go too
+    _run(capsys, "validate", str(lib), "--report", str(site), *SIZE, "--quality", "high")
+    assert not (site / "take-bad.html").exists()
+    assert not (site / "media" / "bad.mp4").exists()
+    assert not (site / "plots" / "bad_angles.svg").exists()
+    assert video.exists()

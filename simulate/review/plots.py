@@ -87,7 +87,8 @@ def series_figure(series: Sequence[Series], findings: Sequence[Finding], path: s
     from matplotlib.ticker import MaxNLocator
 
     height = 2.0 * rows + 0.6
-    fig, axes = plt.subplots(rows, cols, figsize=(3.9 * cols, height), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.9 * cols, height), squeeze=False,
+                             sharex=True)  # one frame axis: labelled on the bottom row only
     # A fixed layout: matplotlib's tight layout measures every tick label, twice the cost.
     fig.subplots_adjust(left=0.22 / cols, right=0.98, bottom=0.45 / height,
                         top=1.0 - 0.45 / height, wspace=0.3, hspace=0.55)
@@ -118,8 +119,10 @@ def series_figure(series: Sequence[Series], findings: Sequence[Finding], path: s
         ax.xaxis.set_major_locator(MaxNLocator(5, integer=True))
         ax.yaxis.set_major_locator(MaxNLocator(4))
         ax.grid(True, linewidth=0.3, alpha=0.5)
-    for ax in axes[-1]:
-        ax.set_xlabel("frame", fontsize=8)
+    for col in range(cols):  # the lowest panel of each column carries the frame axis
+        lowest = max(r for r in range(rows) if r * cols + col < len(shown)) if shown else 0
+        axes[lowest][col].tick_params(labelbottom=True)
+        axes[lowest][col].set_xlabel("frame", fontsize=8)
     fig.suptitle(title, fontsize=10)
     buf = io.StringIO()
     fig.savefig(buf, format="svg")

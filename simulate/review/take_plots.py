@@ -21,10 +21,11 @@ from ..settings import Profile
 from .plots import series_figure
 from .series import Series, take_series
 
-#: The figures of a take: (file suffix, title).
-FIGURES = (("angles", "joint angles against their limits (limit + margin shaded beyond)"),
-           ("speeds", "angular speed against its ceiling"),
-           ("torques", "inverse-dynamics torque against the avatar's limit"))
+#: The figures of a take: (file suffix, title, panels at most). Panels cost most of a
+#: plot's time (their tick labels): the table of measures lists every series.
+FIGURES = (("angles", "joint angles against their limits (limit + margin shaded beyond)", 6),
+           ("speeds", "angular speed against its ceiling", 3),
+           ("torques", "inverse-dynamics torque against the avatar's limit", 3))
 
 
 @dataclass(frozen=True)
@@ -90,12 +91,14 @@ def make_take_plots(gesture: Gesture, profile_values: Mapping[str, Mapping[str, 
     humanoid, _ = checking_humanoid(take_path, profile, avatar)
     ts = take_series(gesture, humanoid, profile)
     figures, rows = [], []
-    for (suffix, title), series in zip(FIGURES, (ts.angles, ts.speeds, ts.torques), strict=True):
+    for (suffix, title, panels), series in zip(FIGURES, (ts.angles, ts.speeds, ts.torques),
+                                                strict=True):
         if not series:
             continue
         name = f"{stem}_{suffix}.svg"
-        series_figure(series, findings, Path(out_dir) / name, title=f"{gesture.name}: {title}")
-        shown = {id(s) for s in chosen_series(series, findings)}
+        series_figure(series, findings, Path(out_dir) / name, title=f"{gesture.name}: {title}",
+                      max_panels=panels)
+        shown = {id(s) for s in chosen_series(series, findings, panels)}
         figures.append([name, title])
         rows += [asdict(series_row(s, id(s) in shown)) for s in series]
     rows.sort(key=lambda r: -r["percent"])

@@ -40,8 +40,10 @@ def write_review(args: argparse.Namespace, reports: list[TakeReport], gestures: 
                         profiles=by_path, roots=found.roots, size=tuple(args.size),
                         quality=args.quality, avatar=args.avatar, performer=args.performer,
                         blend_grid=args.blend_grid)
+    # On stderr when stdout carries the JSON report (--json -).
+    out = sys.stderr if getattr(args, "json", None) == "-" else sys.stdout
     print(f"wrote {site.index} ({site.takes} take{'s' if site.takes != 1 else ''}; "
-          f"{len(site.made)} outputs made, {len(site.reused)} reused)", file=sys.stdout)
+          f"{len(site.made)} outputs made, {len(site.reused)} reused)", file=out)
 
 
 __all__ = ["add_report_arguments", "write_review"]

@@ -6,14 +6,12 @@ from __future__ import annotations
 import itertools
 
 import pytest
-
+from conftest import GESTURES
 from gesturelab.model.gst import read_gst
 from gesturelab.simulate.blend import library_findings
 from gesturelab.simulate.review.gesture_view import BlendCell, BlendMap, gesture_view, point_stem
 from gesturelab.simulate.settings import default_profile
 from gesturelab.simulate.validation import check_gesture
-
-from conftest import GESTURES
 
 
 @pytest.fixture(scope="module")

@@ -136,3 +136,25 @@ def test_a_rebuild_reuses_what_did_not_change_and_remakes_what_did(tmp_path, cap
     assert not (site / "media" / "bad.mp4").exists()
     assert not (site / "plots" / "bad_angles.svg").exists()
     assert video.exists()
+
+
+def test_plots_that_fail_are_that_takes_problem_not_the_runs(tmp_path, monkeypatch):
+    from gesturelab.simulate.review import site as review_site
+    from gesturelab.simulate.validation import validate_take
+
+    lib = _library(tmp_path / "lib")
+    items = [validate_take(str(p), review_site.default_profile()) for p in sorted(lib.glob("*"))]
+    real = review_site.plot_job
+
+    def failing(job):
+        if job[-1] == "bad":
+            raise ValueError("no plot for you")
+        return real(job)
+    monkeypatch.setattr(review_site, "plot_job", failing)
+    out = review_site.build_review(items, tmp_path / "site", size=(160, 120), blend_grid=0,
+                                   plot_worker=False)
+    bad = (tmp_path / "site" / "take-bad.html").read_text()
+    assert "its plots could not be made: ValueError: no plot for you" in bad
+    assert 'src="media/bad.mp4"' in bad  # its video is there
+    assert "plots:bad" not in out.made  # and it is tried again next time
+    assert 'src="plots/lift_big_angles.svg"' in (tmp_path / "site" / "take-lift_big.html").read_text()

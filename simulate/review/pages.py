@@ -52,6 +52,7 @@ class TakeEntry:
         rows: its table of measures (``SeriesRow`` dicts), nearest their limits first.
         blend_videos: finding index -> the blend where that ``blend`` finding is worst.
         blend_pages: finding index -> that blend's page.
+        problems: what could not be made for it (its video, its plots), and why.
     """
 
     report: TakeReport
@@ -64,6 +65,7 @@ class TakeEntry:
     rows: tuple[dict[str, Any], ...] = ()
     blend_videos: dict[int, VideoRef] = field(default_factory=dict)
     blend_pages: dict[int, str] = field(default_factory=dict)
+    problems: tuple[str, ...] = ()
 
     @property
     def page(self) -> str:
@@ -258,7 +260,7 @@ def take_page(x: TakeEntry) -> str:
     if r.error is not None:
         return _page(f"take {x.stem}", head + f'<p class="verdict unreadable">unreadable</p>'
                      f'<p>{e(r.error)}</p>', crumbs=crumbs)
-    left = []
+    left = [f'<p class="problem">{e(p)}</p>' for p in x.problems]
     own = [(k, f) for k, f in enumerate(r.findings) if k not in x.blend_videos]
     if x.video is not None:
         left.append(_video("take-video", x.video))

@@ -25,6 +25,7 @@ from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid
 
 from ..render.batch import render_take
+from ..render.exceptions import GLUnavailableError, RenderError
 from ..render.gl import choose_backend
 from ..render.layout import layout_for
 from ..render.names import output_stems, safe_stem
@@ -112,6 +113,7 @@ class _Take:
     digest: str
     root: str
     entry: dict = field(default_factory=dict)
+    problems: list[str] = field(default_factory=list)
 
 
 def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
@@ -231,9 +233,15 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
                              findings=t.report.findings, extra=render_opts)
             video, sheet = f"media/{t.stem}.mp4", f"media/{t.stem}.png"
             if manifest.lookup(name, key) is None:
-                render_take(t.gesture, t.humanoid, t.report.findings, video=folder / video,
-                            sheet=folder / sheet, layout=layout, quality=q,
-                            verdict=t.report.verdict, backend=backend, take=t.report.path)
+                try:
+                    render_take(t.gesture, t.humanoid, t.report.findings, video=folder / video,
+                                sheet=folder / sheet, layout=layout, quality=q,
+                                verdict=t.report.verdict, backend=backend, take=t.report.path)
+                except GLUnavailableError:
+                    raise
+                except RenderError as e:  # this take's problem, not the run's
+                    t.problems.append(f"its video could not be made: {e}")
+                    continue
                 manifest.record(name, key, [video, sheet])
             t.entry["video"] = VideoRef(video, t.gesture.n_frames, t.gesture.framerate,
                                         "validation video")
@@ -278,12 +286,24 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
 
         # Plots: collect the worker's (or draw them now).
         t0 = time.monotonic()
-        done = {name: plot_job(job) for name, job in inline}
-        done.update({name: fut.result() for name, fut in futures.items()})
+        done: dict[str, dict | BaseException] = {}
+        for name, job in inline:
+            try:
+                done[name] = plot_job(job)
+            except Exception as e:  # noqa: BLE001 - one take's plots fail, not the run
+                done[name] = e
+        for name, fut in futures.items():
+            try:
+                done[name] = fut.result()
+            except Exception as e:  # noqa: BLE001 - the worker's error, or the worker died
+                done[name] = e
         for t in takes:
             name = f"plots:{t.stem}"
-            if name in done:
-                out = done[name]
+            out = done.get(name)
+            if isinstance(out, BaseException):
+                t.problems.append(f"its plots could not be made: {type(out).__name__}: {out}")
+                continue
+            if out is not None:
                 manifest.record(name, t.entry["plots_key"],
                                 [f"plots/{f}" for f, _ in out["figures"]],
                                 figures=out["figures"], rows=out["rows"])
@@ -310,7 +330,7 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
         entries.append(TakeEntry(report, stem, gesture_of.get(i), t.entry.get("video"),
                                  t.entry.get("sheet"), t.entry.get("side_by_side"),
                                  tuple(tuple(f) for f in p.get("figures", ())),
-                                 tuple(p.get("rows", ()))))
+                                 tuple(p.get("rows", ())), problems=tuple(t.problems)))
     entry_of = {x.report.path: x for x in entries}
     gestures_index = []
     from gesturelab.model.files import write_text_atomic

@@ -5,9 +5,9 @@ segment's angular speed against its ceiling and each joint's torque against
 its limit. Those series come from the checks' own code, not a second
 implementation: :func:`gesturelab.simulate.checks.joint_limit.measures`,
 :func:`gesturelab.simulate.checks.motion.segment_speeds`, and
-:func:`gesturelab.simulate.checks.torque.torque_magnitudes` on the same
-playback (:func:`gesturelab.simulate.playback.play`, with the ``[torque]``
-smoothing) that ``torque`` is checked on. A value beyond ``upper`` (or below
+:func:`gesturelab.simulate.checks.torque.torque_magnitudes` on the very
+playback the ``torque`` check reads (``TakeContext.playback`` of the check
+registry). A value beyond ``upper`` (or below
 ``lower``) is exactly what the check turns into a finding.
 """
 
@@ -22,8 +22,8 @@ from gesturelab.model.humanoid import Humanoid
 
 from ..checks.joint_limit import measures
 from ..checks.motion import segment_speeds
+from ..checks.registry import TakeContext
 from ..checks.torque import torque_limits, torque_magnitudes
-from ..playback import play
 from ..settings import Profile
 
 Quantity = Literal["angle", "speed", "torque"]
@@ -112,13 +112,12 @@ def speed_series(g: Gesture, profile: Profile) -> tuple[Series, ...]:
 def torque_series(g: Gesture, humanoid: Humanoid, profile: Profile) -> tuple[Series, ...]:
     """The ``torque`` magnitudes of the joints the take moves, as series [N m].
 
-    The take is played on ``humanoid`` with the ``[torque]`` smoothing, as
-    validation does; joints the take does not list still carry gravity's
+    The take is played on ``humanoid`` as the ``torque`` check plays it
+    (``TakeContext.playback``); joints the take does not list still carry gravity's
     torque but are the avatar's default pose, so only listed joints are given.
     """
     t = profile["torque"]
-    pb = play(g, humanoid, window_s=float(t["smoothing_window_s"]), order=int(t["smoothing_order"]),
-              contacts=False, dynamics=True)
+    pb = TakeContext(g, humanoid, profile, needs=frozenset({"dynamics"})).playback
     limits = torque_limits(humanoid, t)
     listed = tuple(humanoid.skeleton.canonical(j) for j in g.joints if j in humanoid.skeleton)
     out = []

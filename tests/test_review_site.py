@@ -158,3 +158,15 @@ def test_plots_that_fail_are_that_takes_problem_not_the_runs(tmp_path, monkeypat
     assert 'src="media/bad.mp4"' in bad  # its video is there
     assert "plots:bad" not in out.made  # and it is tried again next time
     assert 'src="plots/lift_big_angles.svg"' in (tmp_path / "site" / "take-lift_big.html").read_text()
+
+
+def test_the_site_never_writes_over_an_input(tmp_path, capsys):
+    site = tmp_path / "site"
+    (site / "media").mkdir(parents=True)
+    victim = site / "media" / "bad.mp4"
+    victim.write_bytes(b"not mine to replace")
+    code = main(["validate", str(victim), "--report", str(site)])
+    assert code == 2
+    assert "--report" in capsys.readouterr().err
+    assert victim.read_bytes() == b"not mine to replace"
+    assert not (site / "index.html").exists()

@@ -157,7 +157,8 @@ def test_plots_that_fail_are_that_takes_problem_not_the_runs(tmp_path, monkeypat
     assert "its plots could not be made: ValueError: no plot for you" in bad
     assert 'src="media/bad.mp4"' in bad  # its video is there
     assert "plots:bad" not in out.made  # and it is tried again next time
-    assert 'src="plots/lift_big_angles.svg"' in (tmp_path / "site" / "take-lift_big.html").read_text()
+    other = (tmp_path / "site" / "take-lift_big.html").read_text()
+    assert 'src="plots/lift_big_angles.svg"' in other
 
 
 def test_the_site_never_writes_over_an_input(tmp_path, capsys):

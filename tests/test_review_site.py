@@ -87,6 +87,17 @@ def test_the_site_has_a_page_per_take_and_gesture_and_its_media(built):
     assert "Consistency" in gesture
 
 
+def test_every_file_has_the_mode_of_a_new_file_so_a_web_server_reads_it(built):
+    import os
+
+    _, site = built
+    mask = os.umask(0o022)
+    os.umask(mask)
+    for p in site.rglob("*"):
+        if p.is_file():  # not the 0600 of a temporary file renamed into place
+            assert p.stat().st_mode & 0o777 == 0o666 & ~mask, f"{p}: {oct(p.stat().st_mode)}"
+
+
 def test_nothing_in_the_site_reaches_the_network(built):
     _, site = built
     texts = [p.read_text() for p in site.rglob("*") if p.suffix in (".html", ".js", ".css")]

@@ -377,6 +377,7 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
         b.page for mine in blend_entries.values() for b in mine.values()}
     _remove_stale(folder, manifest, keep, written, earlier)
     manifest.save(keep)
+    _readable(folder, written)
     seconds["pages"] = time.monotonic() - t0
     seconds["total"] = time.monotonic() - t_start
     return ReviewSite(folder, index, len(items), tuple(manifest.made), tuple(manifest.reused),
@@ -407,6 +408,20 @@ def _side_by_side(t: _Take, folder: Path, manifest: Manifest, keep: list[str], p
         manifest.record(name, key, [video])
     return VideoRef(video, t.gesture.n_frames, t.gesture.framerate,
                     f"performer ({performer}) and avatar ({avatar}) side by side")
+
+
+def _readable(folder: Path, pages: set[str]) -> None:
+    """Give the site's files the mode a new file gets here (the umask's, not the 0600 of a
+    temporary file renamed into place), so that a web server's user can read them."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    mode = 0o666 & ~mask
+    names = [folder / p for p in pages] + [folder / MANIFEST]
+    for sub in ("assets", "media", "plots"):
+        names += [p for p in (folder / sub).iterdir() if p.is_file()]
+    for p in names:
+        if p.is_file() and (p.stat().st_mode & 0o777) != mode:
+            os.chmod(p, mode)
 
 
 def _remove_stale(folder: Path, manifest: Manifest, keep: Sequence[str],

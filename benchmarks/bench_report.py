@@ -14,8 +14,9 @@ once beforehand (not timed):
   and the pages;
 - rebuild: ``build_review`` again into the same folder, nothing changed.
 
-Printed: each as seconds and as a ratio to the baseline measured in the same
-run, and the site's own steps. Target: the page, plots and tables add under
+Printed: each as wall seconds and as a ratio to the baseline measured in the
+same run, the site's own steps, and the processor time of both (this process
+and its children: blind to other load on a shared machine). Target: the page, plots and tables add under
 10% to the videos (``ours`` without its extra blend videos, against the
 baseline). The machine may be shared: each figure is the best of ``--repeat``
 interleaved runs.
@@ -25,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -82,21 +84,32 @@ def validated(paths: list[str], limit: int | None = None):
     return items, profiles, roots, skipped
 
 
+def cpu_seconds() -> float:
+    """Processor time of this process and its finished children (the plot worker, the
+    encoder) [s]: unlike wall time, blind to what else the machine runs."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def measure(label: str, items, profiles, roots, size, repeat: int) -> None:
     frames = sum(r.frames for r, _ in items)
     print(f"\n{label}: {len(items)} takes, {frames} frames, {size[0]}x{size[1]} fast")
     best = {"baseline": float("inf"), "ours": float("inf"), "rebuild": float("inf")}
+    cpu = {"baseline": float("inf"), "ours": float("inf")}
     steps: dict[str, float] = {}
     for _ in range(repeat):
         with tempfile.TemporaryDirectory() as tmp:
-            t = time.perf_counter()
+            t, c = time.perf_counter(), cpu_seconds()
             render_reports(items, Path(tmp) / "renders", size=size, profile=profiles,
                            stream=open(os.devnull, "w"))  # noqa: SIM115
             best["baseline"] = min(best["baseline"], time.perf_counter() - t)
-            t = time.perf_counter()
+            cpu["baseline"] = min(cpu["baseline"], cpu_seconds() - c)
+            t, c = time.perf_counter(), cpu_seconds()
             site = build_review(items, Path(tmp) / "site", profiles=profiles, roots=roots,
                                 size=size)
             took = time.perf_counter() - t
+            cpu["ours"] = min(cpu["ours"], cpu_seconds() - c)
             if took < best["ours"]:
                 best["ours"], steps = took, dict(site.seconds)
             t = time.perf_counter()
@@ -116,6 +129,8 @@ def measure(label: str, items, profiles, roots, size, repeat: int) -> None:
           f"[target: page + plots + tables add < 10%: {over:+.1%}, "
           f"{'met' if over < 0.10 else 'NOT met'}]")
     print(f"  rebuild, nothing changed   {best['rebuild']:7.2f} s  {best['rebuild'] / base:.2f}x")
+    print(f"  processor time: baseline {cpu['baseline']:.2f} s, ours {cpu['ours']:.2f} s "
+          f"({cpu['ours'] / cpu['baseline']:.2f}x; the blend videos included)")
     print("  site steps [s]: " + ", ".join(f"{k} {v:.2f}" for k, v in steps.items()))
 
 

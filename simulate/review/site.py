@@ -199,7 +199,8 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
                str(folder / "plots"), t.stem)
         if plot_worker:
             if pool is None:
-                pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+                pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
+                                           initializer=_behind_the_videos)
             futures[name] = pool.submit(plot_job, job)
         else:
             inline.append((name, job))
@@ -408,6 +409,14 @@ def _side_by_side(t: _Take, folder: Path, manifest: Manifest, keep: list[str], p
         manifest.record(name, key, [video])
     return VideoRef(video, t.gesture.n_frames, t.gesture.framerate,
                     f"performer ({performer}) and avatar ({avatar}) side by side")
+
+
+def _behind_the_videos() -> None:
+    """The plot worker yields the processor to the videos (they are what a build waits for)."""
+    try:
+        os.nice(10)
+    except (AttributeError, OSError):  # pragma: no cover - no nice() here: same priority
+        pass
 
 
 def _readable(folder: Path, pages: set[str]) -> None:

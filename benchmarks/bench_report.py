@@ -8,18 +8,19 @@ once beforehand (not timed):
 
 - baseline: ``render_reports``, every take's video and contact sheet, as
   ``validate --render`` writes them;
-- ours: ``build_review`` into an empty folder: the same videos, plus the
-  videos of a gesture's failing sampled blends, the plots (drawn in a worker
-  process while the videos render), the consistency tables and blend maps,
-  and the pages;
-- rebuild: ``build_review`` again into the same folder, nothing changed.
+- site: ``build_review`` into an empty folder, without blend-space maps
+  (``blend_grid=0``): the same videos, the plots (drawn in a worker process
+  while the videos render), the tables and the pages. This against the
+  baseline is the target: the page, plots and tables add under 10%;
+- site + maps: the whole site, the blend-space maps too: each gesture's blend
+  space sampled again and a video of every failing blend (new videos, not
+  page, plots or tables); only for a library with gestures of several takes;
+- rebuild: the whole site again into the same folder, nothing changed.
 
-Printed: each as wall seconds and as a ratio to the baseline measured in the
-same run, the site's own steps, and the processor time of both (this process
-and its children: blind to other load on a shared machine). Target: the page, plots and tables add under
-10% to the videos (``ours`` without its extra blend videos, against the
-baseline). The machine may be shared: each figure is the best of ``--repeat``
-interleaved runs.
+Printed: wall seconds and processor seconds (this process and its children:
+blind to other load on a shared machine), each also as a ratio to the
+baseline of the same run, and the site's own steps. Each figure is the best
+of ``--repeat`` interleaved runs.
 """
 
 from __future__ import annotations
@@ -92,46 +93,59 @@ def cpu_seconds() -> float:
     return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
+def _timed(fn) -> tuple[float, float, object]:
+    t, c = time.perf_counter(), cpu_seconds()
+    out = fn()
+    return time.perf_counter() - t, cpu_seconds() - c, out
+
+
 def measure(label: str, items, profiles, roots, size, repeat: int) -> None:
     frames = sum(r.frames for r, _ in items)
+    gestures = len({(r.name, str(Path(r.path).parent)) for r, _ in items}) < len(items)
     print(f"\n{label}: {len(items)} takes, {frames} frames, {size[0]}x{size[1]} fast")
-    best = {"baseline": float("inf"), "ours": float("inf"), "rebuild": float("inf")}
-    cpu = {"baseline": float("inf"), "ours": float("inf")}
-    steps: dict[str, float] = {}
+    wall: dict[str, float] = {}
+    cpu: dict[str, float] = {}
+    steps: dict[str, dict[str, float]] = {}
+
+    def keep(name: str, w: float, c: float, site=None) -> None:
+        if w < wall.get(name, float("inf")):
+            wall[name] = w
+            if site is not None:
+                steps[name] = dict(site.seconds)
+        cpu[name] = min(cpu.get(name, float("inf")), c)
+
     for _ in range(repeat):
         with tempfile.TemporaryDirectory() as tmp:
-            t, c = time.perf_counter(), cpu_seconds()
-            render_reports(items, Path(tmp) / "renders", size=size, profile=profiles,
-                           stream=open(os.devnull, "w"))  # noqa: SIM115
-            best["baseline"] = min(best["baseline"], time.perf_counter() - t)
-            cpu["baseline"] = min(cpu["baseline"], cpu_seconds() - c)
-            t, c = time.perf_counter(), cpu_seconds()
-            site = build_review(items, Path(tmp) / "site", profiles=profiles, roots=roots,
-                                size=size)
-            took = time.perf_counter() - t
-            cpu["ours"] = min(cpu["ours"], cpu_seconds() - c)
-            if took < best["ours"]:
-                best["ours"], steps = took, dict(site.seconds)
-            t = time.perf_counter()
-            again = build_review(items, Path(tmp) / "site", profiles=profiles, roots=roots,
-                                 size=size)
-            best["rebuild"] = min(best["rebuild"], time.perf_counter() - t)
+            w, c, _ = _timed(lambda: render_reports(
+                items, Path(tmp) / "renders", size=size, profile=profiles,
+                stream=open(os.devnull, "w")))  # noqa: SIM115
+            keep("baseline", w, c)
+            w, c, site = _timed(lambda: build_review(items, Path(tmp) / "site", profiles=profiles,
+                                                     roots=roots, size=size, blend_grid=0))
+            keep("site", w, c, site)
+            if gestures:
+                w, c, site = _timed(lambda: build_review(items, Path(tmp) / "full",
+                                                         profiles=profiles, roots=roots,
+                                                         size=size))
+                keep("site + maps", w, c, site)
+            w, c, again = _timed(lambda: build_review(items, Path(tmp) / "full" if gestures
+                                                      else Path(tmp) / "site",
+                                                      profiles=profiles, roots=roots, size=size,
+                                                      blend_grid=None if gestures else 0))
             assert not again.made, again.made
-    base = best["baseline"]
-    extra_videos = steps.get("blend_videos", 0.0)
-    site_only = best["ours"] - extra_videos
-    print(f"  baseline (videos alone)    {base:7.2f} s  1.00x")
-    print(f"  ours (the whole site)      {best['ours']:7.2f} s  {best['ours'] / base:.2f}x")
-    print(f"    of which blend videos    {extra_videos:7.2f} s  (videos the baseline does not "
-          f"make: the failing sampled blends)")
-    over = site_only / base - 1.0
-    print(f"  ours without blend videos  {site_only:7.2f} s  {site_only / base:.2f}x  "
-          f"[target: page + plots + tables add < 10%: {over:+.1%}, "
-          f"{'met' if over < 0.10 else 'NOT met'}]")
-    print(f"  rebuild, nothing changed   {best['rebuild']:7.2f} s  {best['rebuild'] / base:.2f}x")
-    print(f"  processor time: baseline {cpu['baseline']:.2f} s, ours {cpu['ours']:.2f} s "
-          f"({cpu['ours'] / cpu['baseline']:.2f}x; the blend videos included)")
-    print("  site steps [s]: " + ", ".join(f"{k} {v:.2f}" for k, v in steps.items()))
+            keep("rebuild", w, c)
+    base_w, base_c = wall["baseline"], cpu["baseline"]
+    for name in wall:
+        line = (f"  {name:12s} wall {wall[name]:7.2f} s {wall[name] / base_w:5.2f}x   "
+                f"processor {cpu[name]:7.2f} s {cpu[name] / base_c:5.2f}x")
+        if name == "site":
+            over_w, over_c = wall[name] / base_w - 1.0, cpu[name] / base_c - 1.0
+            met = "met" if max(over_w, over_c) < 0.10 else "NOT met"
+            line += (f"   [target: page + plots + tables add < 10%: wall {over_w:+.1%}, "
+                     f"processor {over_c:+.1%}: {met}]")
+        print(line)
+    for name, st in steps.items():
+        print(f"  {name} steps [s]: " + ", ".join(f"{k} {v:.2f}" for k, v in st.items()))
 
 
 def main() -> None:

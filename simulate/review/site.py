@@ -18,7 +18,6 @@ import time
 from collections.abc import Mapping, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
-from importlib import resources
 from pathlib import Path
 
 from gesturelab.model.gesture import Gesture
@@ -32,6 +31,7 @@ from ..render.names import output_stems, safe_stem
 from ..render.quality import quality as quality_named
 from ..report import TakeReport
 from ..settings import Profile, default_profile
+from .folder import copy_assets, make_readable, remove_stale
 from .gesture_view import GestureView, gesture_view, point_label, point_stem
 from .keys import MANIFEST, Manifest, body_digest, file_digest, output_key
 from .pages import (
@@ -45,8 +45,6 @@ from .pages import (
     worst_rank,
 )
 from .take_plots import plot_job
-
-_ASSETS = ("review.css", "review.js")
 
 
 @dataclass(frozen=True)
@@ -70,19 +68,6 @@ class ReviewSite:
     made: tuple[str, ...]
     reused: tuple[str, ...]
     seconds: dict[str, float] = field(default_factory=dict)
-
-
-def _copy_assets(folder: Path) -> None:
-    d = folder / "assets"
-    d.mkdir(parents=True, exist_ok=True)
-    src = resources.files("gesturelab.simulate.review") / "static"
-    for name in _ASSETS:
-        data = (src / name).read_text(encoding="utf-8")
-        target = d / name
-        if not target.is_file() or target.read_text(encoding="utf-8") != data:
-            from gesturelab.model.files import write_text_atomic
-
-            write_text_atomic(target, data)
 
 
 def _profile_of(profiles: Profile | Mapping[str, Profile] | None, path: str) -> Profile:
@@ -158,7 +143,7 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
     folder = Path(out_dir)
     (folder / "media").mkdir(parents=True, exist_ok=True)
     (folder / "plots").mkdir(parents=True, exist_ok=True)
-    _copy_assets(folder)
+    copy_assets(folder)
     earlier = (folder / MANIFEST).is_file()  # a folder an earlier build wrote
     manifest = Manifest.load(folder)
     layout = layout_for(*size)
@@ -376,9 +361,9 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
                                         gestures_index, notes))
     written = {index.name} | {x.page for x in entries} | {f"{p}.html" for _, _, p in views} | {
         b.page for mine in blend_entries.values() for b in mine.values()}
-    _remove_stale(folder, manifest, keep, written, earlier)
+    remove_stale(folder, manifest, keep, written, earlier)
     manifest.save(keep)
-    _readable(folder, written)
+    make_readable(folder, written)
     seconds["pages"] = time.monotonic() - t0
     seconds["total"] = time.monotonic() - t_start
     return ReviewSite(folder, index, len(items), tuple(manifest.made), tuple(manifest.reused),
@@ -417,41 +402,6 @@ def _behind_the_videos() -> None:
         os.nice(10)
     except (AttributeError, OSError):  # pragma: no cover - no nice() here: same priority
         pass
-
-
-def _readable(folder: Path, pages: set[str]) -> None:
-    """Give the site's files the mode a new file gets here (the umask's, not the 0600 of a
-    temporary file renamed into place), so that a web server's user can read them."""
-    mask = os.umask(0o022)
-    os.umask(mask)
-    mode = 0o666 & ~mask
-    names = [folder / p for p in pages] + [folder / MANIFEST]
-    for sub in ("assets", "media", "plots"):
-        names += [p for p in (folder / sub).iterdir() if p.is_file()]
-    for p in names:
-        if p.is_file() and (p.stat().st_mode & 0o777) != mode:
-            os.chmod(p, mode)
-
-
-def _remove_stale(folder: Path, manifest: Manifest, keep: Sequence[str],
-                  pages: set[str], earlier: bool) -> None:
-    """Delete what earlier builds wrote that this one does not need: media and plots of
-    outputs no take needs any more, and pages of takes, gestures and blends no longer
-    there (only in a folder an earlier build left its manifest in)."""
-    if not earlier:
-        return
-    wanted = {f for k in keep for f in manifest.entries.get(k, {}).get("files", [])}
-    for name, entry in list(manifest.entries.items()):
-        if name in keep:
-            continue
-        for f in entry.get("files", []):
-            p = folder / f
-            if f not in wanted and p.is_file() and p.parent.name in ("media", "plots") \
-                    and p.resolve().parent.parent == folder.resolve():
-                p.unlink()
-    for p in folder.glob("*.html"):
-        if p.name not in pages and p.name.startswith(("take-", "gesture-", "blend-")):
-            p.unlink()
 
 
 __all__ = ["MANIFEST", "ReviewSite", "build_review"]

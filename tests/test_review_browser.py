@@ -144,6 +144,10 @@ def test_clicking_the_finding_of_cross_seeks_its_video_to_the_first_frame(site, 
     assert first / fps <= now <= (last + 1) / fps + 1e-6  # and it plays within its range
     assert page.evaluate(f"document.getElementById('{vid}').error") is None
     page.screenshot(path=str(tmp_path / "take.png"), full_page=True)
+    # ... and it plays the finding's frames, then stops at its last one
+    page.wait_for_function(f"document.getElementById('{vid}').paused", timeout=20_000)
+    end = page.evaluate(f"document.getElementById('{vid}').currentTime")
+    assert (last + 1) / fps <= end <= (last + 1) / fps + 0.5
 
 
 def test_the_timeline_seeks_too(site, page):

@@ -23,8 +23,8 @@ from .errors import guarded
 from .outputs import refuse_overwrite, refuse_render_over_inputs, run_inputs
 
 
-def add_validate_arguments(p: argparse.ArgumentParser) -> None:
-    """The flags of ``validate``."""
+def add_validate_arguments(p: argparse.ArgumentParser, *, report: bool = True) -> None:
+    """The flags of ``validate`` (``report=False``: without ``--report``, for ``report``)."""
     p.add_argument("paths", nargs="+", metavar="PATH",
                    help=".gst takes, .bvh clips, or directories (searched recursively for both)")
     add_xyzw(p)
@@ -48,6 +48,10 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--render", nargs="?", const="renders", default=None, metavar="DIR",
                    help="also write an mp4 preview and a contact sheet per take into DIR "
                    "(default renders/)")
+    if report:
+        from .report import add_report_argument
+
+        add_report_argument(p)
     from .render import add_render_arguments
 
     add_render_arguments(p, paths=False)
@@ -101,6 +105,10 @@ def run_validate(args: argparse.Namespace) -> int:
     inputs = run_inputs(args.paths, also=[args.profile, args.performer, args.avatar])
     refuse_overwrite({"--json": args.json, "--junit": args.junit}, inputs)
     refuse_render_over_inputs("--render", args.render, inputs)
+    if getattr(args, "report", None) is not None:
+        from .report import refuse_review_over_inputs
+
+        refuse_review_over_inputs(args.report, inputs)
     run = validate_paths(args.paths, validation_options(args), map_tasks=task_map_for(args))
     for path, why in run.problems:
         print(f"gesturelab: {printable(path)}: {why}", file=sys.stderr)
@@ -128,6 +136,10 @@ def run_validate(args: argparse.Namespace) -> int:
         from .render import render_validated
 
         render_validated(list(zip(reports, run.gestures, strict=True)), args, run.profiles)
+    if getattr(args, "report", None) is not None:
+        from .report import write_review
+
+        write_review(args, reports, run.gestures, run.profiles)
     if args.json:
         text = to_json(reports, run.settings)
         if args.json == "-":

@@ -362,7 +362,8 @@ class Flock:
         return out
 
     def configure(self, setup: FlockSetup) -> FlockConfig:
-        """Reset, auto-configure, set group mode, formats, hemisphere and rate; read back.
+        """Reset (or, with no RTS line, RUN), auto-configure, set group mode, formats,
+        hemisphere and rate; read back.
 
         Raises:
             FlockStateError: a bird is not accessible, not running, has no
@@ -376,7 +377,10 @@ class Flock:
             self._notify(msg)
 
         n = len(setup.formats)
-        self.hardware_reset()
+        if not self.hardware_reset():
+            # Without the reset a flock an earlier run put to SLEEP stays asleep, and
+            # streams nothing ("birds not initialised"): RUN wakes it (a no-op when awake).
+            self.wake()
         self.stop_stream()
         self.auto_configure(n)
         self.set_group_mode(setup.group)

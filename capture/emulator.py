@@ -6,13 +6,18 @@ lengths of the protocol page (§3, §4, §11), keeps each unit's state
 report rate, sleep), answers EXAMINE and POINT, and streams records on the
 measurement-cycle grid, dropping cycles that the line's baud rate cannot
 carry. It does no I/O: :mod:`capture.ptyserver` puts it on a pseudo-terminal.
-Sensor readings come from a :class:`capture.performance.Performance`.
+Sensor readings come from a :class:`capture.performance.Performance`; a
+scripted performer is a sequence of them, one per recording: every
+re-initialisation of the flock (AUTO-CONFIG after the first) starts the
+next one, the way a person performs the next take when the host sets the
+flock up again.
 """
 
 from __future__ import annotations
 
 import math
 import struct
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -52,16 +57,26 @@ class FlockEmulator:
     """Flock of Birds units on one RS-232 line.
 
     Args:
-        performance: what the sensors read; its layout fixes the unit count.
+        performance: what the sensors read; or a script of performances, one
+            per recording (each AUTO-CONFIG after the first starts the next;
+            the last one is repeated). The layout fixes the unit count.
         baudrate: the DIP-switch baud rate (limits stream bandwidth).
         autoconfig_busy_s: after AUTO-CONFIG the flock ignores the line this
             long (hosts are told to wait >= 600 ms, so 0.5 s by default).
     """
 
-    def __init__(self, performance: Performance, *, baudrate: int = 115200,
-                 autoconfig_busy_s: float = 0.5) -> None:
-        self.performance = performance
-        self.n_units = len(performance.layout)
+    def __init__(self, performance: Performance | Sequence[Performance], *,
+                 baudrate: int = 115200, autoconfig_busy_s: float = 0.5) -> None:
+        script = (performance,) if isinstance(performance, Performance) else tuple(performance)
+        if not script:
+            raise ValueError("a scripted performer needs at least one performance")
+        if len({len(x.layout) for x in script}) != 1:
+            raise ValueError("every performance of a script must have the same sensors, got "
+                             + ", ".join(str(len(x.layout)) for x in script))
+        self.script = script
+        self.performance = script[0]
+        self.performance_index = 0
+        self.n_units = len(script[0].layout)
         self.baudrate = baudrate
         self.autoconfig_busy_s = autoconfig_busy_s
         self.stats = EmulatorStats()
@@ -241,7 +256,9 @@ class FlockEmulator:
         if param == 36:
             out = bytearray(14)
             for b in self.birds:
-                out[b.address - 1] = 0x80 | 0x20 | 0x01 | (0x40 if b.running else 0)
+                # Bit 6: auto-configured *and awake* (a flock put to SLEEP is not running).
+                awake = b.running and not self.asleep
+                out[b.address - 1] = 0x80 | 0x20 | 0x01 | (0x40 if awake else 0)
             return bytes(out)
         if param == 50:
             mask = sum(1 << b.address for b in self.birds if b.running)
@@ -269,10 +286,18 @@ class FlockEmulator:
                 b.running = b.address <= n
             self.configured = n
             self.stats.auto_configs += 1
+            self._next_performance()
             self.t0 = None
             self._next_cycle = 0
             self.busy_until = now + self.autoconfig_busy_s
         return b""
+
+    def _next_performance(self) -> None:
+        """A re-initialisation: the scripted performer moves on to its next take."""
+        if self.stats.auto_configs > 1:
+            self.performance_index = min(self.performance_index + 1, len(self.script) - 1)
+        self.performance = self.script[self.performance_index]
+        self._cache = None
 
     # -- bird -> host ------------------------------------------------------------------
     @property

@@ -1,4 +1,4 @@
-"""The ``capture`` command line: ``record``, ``process`` and ``emulate``.
+"""The ``capture`` command line: ``record``, ``process``, ``emulate`` and ``session``.
 
 :func:`add_capture_parser` adds the ``capture`` sub-command to an argparse
 sub-parser set; :func:`run_capture` runs it and returns the exit code:
@@ -23,6 +23,7 @@ from .pipeline import CaptureResult, ProcessSettings, process_raw
 from .rawlog import read_raw_log
 from .recorder import record_raw, stderr_progress
 from .sensors import layout_for_take, parse_sensor_list
+from .session.arguments import add_session_arguments
 
 _PROG = "gesturelab capture"
 
@@ -76,7 +77,7 @@ def add_capture_parser(subparsers: argparse._SubParsersAction) -> argparse.Argum
     """Add ``capture record|process|emulate`` to ``subparsers``; returns the capture parser."""
     cap = subparsers.add_parser("capture", help="record takes from a Flock of Birds",
                                 description="Record, process and emulate Flock of Birds takes.")
-    sub = cap.add_subparsers(dest="capture_command", metavar="record|process|emulate")
+    sub = cap.add_subparsers(dest="capture_command", metavar="record|process|emulate|session")
     sub.required = True
     rec = sub.add_parser("record", help="calibrate, record a take, write it")
     rec.add_argument("--port", required=True, help="serial port or pyserial URL")
@@ -97,6 +98,8 @@ def add_capture_parser(subparsers: argparse._SubParsersAction) -> argparse.Argum
     emu.add_argument("--take", required=True, help="the .gst take to perform")
     emu.add_argument("--birds", type=_birds, help="birds in the flock (default: one per "
                      "segment the take needs, plus the torso)")
+    add_session_arguments(sub.add_parser(
+        "session", help="record a gesture's variations, each take judged before the next"))
     return cap
 
 
@@ -197,10 +200,14 @@ def _emulate(args: argparse.Namespace) -> int:
 
 def run_capture(args: argparse.Namespace) -> int:
     """Run a parsed ``capture`` command; returns 0, 1 or 2 (see the module docstring)."""
+    if getattr(args, "capture_command", None) == "session":
+        # It judges takes with gesturelab.simulate, which capture does not import.
+        _err("capture session runs from gesturelab: gesturelab capture session ...")
+        return 2
     command = {"record": _record, "process": _process, "emulate": _emulate}.get(
         getattr(args, "capture_command", None))
     if command is None:
-        _err("expected a command: record, process or emulate")
+        _err("expected a command: record, process, emulate or session")
         return 2
     try:
         return command(args)

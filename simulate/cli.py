@@ -185,6 +185,10 @@ def _dispatch(args: argparse.Namespace) -> int:
         from .commands_retarget import run_retarget
 
         return run_retarget(args)
+    if args.command == "capture" and args.capture_command == "session":
+        from .commands_session import run_session_command
+
+        return run_session_command(args)
     if args.command == "capture":
         from gesturelab.capture.commands import run_capture
 

@@ -11,7 +11,7 @@ and what retargeting gives back.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,9 +58,13 @@ def _label(frame: np.ndarray, text: str) -> np.ndarray:
     return np.asarray(img)
 
 
-def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
-                        quality: RenderQuality, backend: str | None = None) -> list[np.ndarray]:
-    """The combined frames, (height, width, 3) uint8 each, one per take frame.
+def iter_side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
+                             quality: RenderQuality, backend: str | None = None
+                             ) -> Iterator[np.ndarray]:
+    """The combined frames, (height, width, 3) uint8 each, one per take frame, as rendered.
+
+    The panels are rendered in step, frame by frame, so an encoder can take each
+    frame while the next is drawn and a long take is never all in memory.
 
     Args:
         size: the whole frame (width, height) [px]; each panel gets an even
@@ -69,27 +73,33 @@ def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
     width, height = size
     each = (width // len(panels)) // 2 * 2
     layout = layout_for(each, height)
-    n = max(p.gesture.n_frames for p in panels)
-    columns = []
-    for p in panels:
-        frames = [_label(f, p.label) for f in render_frames(
-            p.gesture, p.humanoid, p.findings, layout=layout, quality=quality,
-            verdict=p.verdict, backend=backend)]
-        frames += [frames[-1]] * (n - len(frames))  # a shorter take holds its last frame
-        columns.append(frames)
     pad = width - each * len(panels)
-    out = []
-    for i in range(n):
-        row = np.concatenate([c[i] for c in columns], axis=1)
-        if pad:
-            row = np.pad(row, ((0, 0), (0, pad), (0, 0)))
-        out.append(row)
-    return out
+    sources = [render_frames(p.gesture, p.humanoid, p.findings, layout=layout, quality=quality,
+                             verdict=p.verdict, backend=backend) for p in panels]
+    last: list[np.ndarray | None] = [None] * len(panels)
+    try:
+        for _ in range(max(p.gesture.n_frames for p in panels)):
+            for k, (p, src) in enumerate(zip(panels, sources, strict=True)):
+                frame = next(src, None)
+                if frame is not None:
+                    last[k] = _label(frame, p.label)
+                # a shorter take holds its last frame
+            row = np.concatenate(last, axis=1)
+            yield np.pad(row, ((0, 0), (0, pad), (0, 0))) if pad else row
+    finally:
+        for src in sources:
+            src.close()
+
+
+def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
+                        quality: RenderQuality, backend: str | None = None) -> list[np.ndarray]:
+    """Every combined frame at once (see :func:`iter_side_by_side_frames`)."""
+    return list(iter_side_by_side_frames(panels, size, quality, backend))
 
 
 def render_side_by_side(panels: Sequence[Panel], video: str | os.PathLike[str], *,
                         size: tuple[int, int], quality: RenderQuality,
                         backend: str | None = None) -> int:
     """Write the side-by-side mp4 (atomically); returns the number of frames."""
-    frames = side_by_side_frames(panels, size, quality, backend)
+    frames = iter_side_by_side_frames(panels, size, quality, backend)
     return write_mp4(video, frames, panels[0].gesture.framerate, quality=quality)

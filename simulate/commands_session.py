@@ -53,8 +53,9 @@ def gesture_check(kept: Sequence[tuple[Path, Gesture]], profile: Profile, *,
     """The whole gesture, as ``validate FOLDER --performer P --avatar A --blend-grid N`` sees it.
 
     Returns:
-        (one line per finding: take file, severity, check, message; True when no
-        finding is an error).
+        (one line per error: take file, check, message, or a line saying all pass;
+        True when no finding is an error). A ``blend`` error names the region of
+        the parameter space where blends fail.
     """
     from .blend import library_findings
 
@@ -70,16 +71,21 @@ def gesture_check(kept: Sequence[tuple[Path, Gesture]], profile: Profile, *,
         items.append((str(path), g))
     found = library_findings(items, profile, humanoid_for(profile, avatar),
                              blend_grid=blend_grid, take_findings=per_take)
-    ok = not any(line.split(": ", 2)[1] == "error" for line in lines)
+    ok = not lines
+    warnings = 0
     for path, fs in sorted(per_take.items()):
         for f in sorted(fs + found.get(path, []), key=Finding.sort_key):
-            lines.append(f"{Path(path).name}: {f.severity} {f.check}: {f.message}")
-            ok = ok and f.severity != "error"
+            if f.severity == "error":
+                lines.append(f"{Path(path).name}: {f.check}: {f.message}")
+                ok = False
+            else:
+                warnings += 1
     if ok:
-        n = len(items)
-        lines.append(f"{n} takes pass on {avatar or 'the default body'}, consistent; blend "
-                     f"space validated" + (" (no failing region)" if blend_grid != 0 else
-                                           " (skipped: --blend-grid 0)"))
+        lines.append(f"{len(items)} takes pass on {avatar or 'the default body'} "
+                     f"({warnings} warning{'s' * (warnings != 1)}, shown with each take), "
+                     f"consistent; blend space " + ("validated: no failing region"
+                                                    if blend_grid != 0 else "not sampled "
+                                                    "(--blend-grid 0)"))
     return lines, ok
 
 
@@ -127,7 +133,12 @@ def _run(args: argparse.Namespace) -> int:
         return gesture_check(kept, profile, performer=args.performer, avatar=args.avatar,
                              blend_grid=args.blend_grid)
 
-    notes = lambda m: print(f"{_PROG}: {m}", file=sys.stderr)  # noqa: E731
+    said: set[str] = set()
+
+    def notes(message: str) -> None:  # the driver's remarks, each once (every take configures)
+        if message not in said:
+            said.add(message)
+            print(f"{_PROG}: {message}", file=sys.stderr)
     worker = None if args.no_preview else PreviewWorker(
         PreviewBodies(args.performer, args.avatar, args.profile, str(folder.path)))
     try:

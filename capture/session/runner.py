@@ -311,6 +311,7 @@ class _Session:
     # -- the loop ------------------------------------------------------------------------
     def run(self) -> SessionSummary:
         state = scan_folder(self.folder, self.plan.variations)
+        self.folder.raw_dir.mkdir(parents=True, exist_ok=True)
         self.number = state.next_number
         self.stopped = ""
         self.log.append("start", gesture=self.folder.gesture,

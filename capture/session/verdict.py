@@ -20,8 +20,7 @@ class Verdict:
     Attributes:
         advice: ``keep`` or ``retake``.
         reason: why to retake, one line a person can act on ("3 turning points,
-            the other takes have 2"); for a take to keep, the most notable warning
-            or ''.
+            the other takes have 2"); for a take to keep, its first warning or ''.
         findings: every finding, as JSON-ready dicts (the fields of a finding:
             ``check``, ``severity``, ``where``, ``first_frame``, ``last_frame``,
             ``value``, ``limit``, ``unit``, ``message``), each with ``body``: the
@@ -46,11 +45,8 @@ class Verdict:
         return tuple(f for f in self.findings if f.get("severity") == "error")
 
     def line(self) -> str:
-        """``keep``, ``keep (2 warnings: ...)`` or ``retake: REASON``."""
+        """``keep``, ``keep (2 warnings)`` or ``retake: REASON``."""
         if self.advice == "retake":
             return f"retake: {self.reason}"
         warnings = len(self.findings) - len(self.errors)
-        if not warnings:
-            return "keep"
-        return f"keep ({warnings} warning{'s' if warnings > 1 else ''}: {self.reason})" \
-            if self.reason else f"keep ({warnings} warning{'s' if warnings > 1 else ''})"
+        return f"keep ({warnings} warning{'s' * (warnings > 1)})" if warnings else "keep"

@@ -12,7 +12,9 @@ preview, never the session.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import sys
+import threading
 import time
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -54,6 +56,15 @@ def _humanoids(bodies: PreviewBodies):
     perf = humanoid_for(prof, bodies.performer)
     av = humanoid_for(prof, bodies.avatar) if bodies.avatar is not None else None
     return perf, av
+
+
+def _exit_with(parent: int) -> None:
+    """In the worker: end when the session's process is gone (killed, crashed), never linger."""
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(0)
+    threading.Thread(target=watch, name="session-watch", daemon=True).start()
 
 
 def _warm_up(bodies: PreviewBodies) -> float:
@@ -139,7 +150,8 @@ class PreviewWorker:
         self.bodies = bodies
         self.size = size
         self._pool = ProcessPoolExecutor(max_workers=1,
-                                         mp_context=multiprocessing.get_context("spawn"))
+                                         mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=_exit_with, initargs=(os.getpid(),))
         self._warm = self._pool.submit(_warm_up, bodies)
 
     def submit(self, take: Gesture, verdict: Verdict, path: Path) -> PreviewJob:

@@ -71,10 +71,26 @@ class PtySession:
         os.close(self.master)
         return rc
 
-    def kill(self) -> None:
-        os.killpg(self.proc.pid, signal.SIGKILL)  # the session and its preview worker
+    def children(self) -> list[int]:
+        """Process ids whose parent is the session (its preview worker)."""
+        out = []
+        for d in Path("/proc").iterdir():
+            if d.name.isdigit():
+                try:
+                    stat = (d / "stat").read_text()
+                except OSError:
+                    continue
+                if int(stat.rsplit(")", 1)[1].split()[1]) == self.proc.pid:
+                    out.append(int(d.name))
+        return out
+
+    def kill(self) -> list[int]:
+        """SIGKILL the session alone (a crash); returns its children at that moment."""
+        kids = self.children()
+        os.kill(self.proc.pid, signal.SIGKILL)
         self.proc.wait(timeout=10)
         os.close(self.master)
+        return kids
 
 
 def _verdicts(text: str) -> dict[int, str]:
@@ -147,7 +163,7 @@ def test_session_killed_mid_take_resumes_with_nothing_lost(tmp_path):
               performance(good_take(1, 1), cal),  # killed during this one
               performance(good_take(1, 1), cal), performance(good_take(1, 1), cal)]
     args = [str(folder), "--sensors", SENSORS, "--grid", "size=0,1", "--seconds", "3.5",
-            "--calibrate-seconds", str(cal), "--no-preview"]
+            "--calibrate-seconds", str(cal)]
     emu = FlockEmulator(script, autoconfig_busy_s=0.5)
     with EmulatorServer(emu) as server:
         s = PtySession(args + ["--port", server.port])
@@ -159,7 +175,12 @@ def test_session_killed_mid_take_resumes_with_nothing_lost(tmp_path):
         s.type("")
         s.read_until("take 3: size=1 (big), recording")
         time.sleep(2.0)                  # mid-take
-        s.kill()
+        workers = s.kill()
+        assert workers, "the preview worker should be running"
+        end = time.monotonic() + 10
+        while any(Path(f"/proc/{w}").exists() for w in workers) and time.monotonic() < end:
+            time.sleep(0.2)
+        assert not any(Path(f"/proc/{w}").exists() for w in workers), "a worker outlived the crash"
         killed = folder / "raw" / "003_big.raw"
         assert killed.exists() and killed.stat().st_size > 1000
         size_before = killed.stat().st_size

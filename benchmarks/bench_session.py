@@ -40,8 +40,8 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from gesturelab.capture import FAST_TIMING, EmulatorServer, FlockEmulator, FlockSetup  # noqa: E402
 from gesturelab.capture import ProcessSettings, formats_for, parse_sensor_list  # noqa: E402
+from gesturelab.capture.session.studio import FlockStudio  # noqa: E402
 from gesturelab.capture.session import (  # noqa: E402
-    FlockStudio,
     Prompter,
     SessionFolder,
     SessionPlan,

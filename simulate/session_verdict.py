@@ -23,7 +23,6 @@ from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid
 
 from .blend.consistency import check_consistency
-from .checks.limb_length import check_limb_length
 from .findings import Finding
 from .settings import Profile
 from .validation import check_gesture
@@ -112,10 +111,8 @@ def judge_take(take: Gesture, capture_found: Sequence[Mapping[str, Any]],
     found: list[dict[str, Any]] = [dict(f) for f in capture_found]
     found += [_as_dict(f, "performer") for f in check_gesture(take, bodies.performer, profile)]
     if bodies.avatar is not None:
-        on_avatar = check_gesture(take, bodies.avatar, profile)
-        on_avatar += check_limb_length(take, bodies.performer, bodies.avatar,
-                                       profile["limb_length"])
-        found += [_as_dict(f, "avatar") for f in sorted(on_avatar, key=Finding.sort_key)]
+        found += [_as_dict(f, "avatar") for f in check_gesture(take, bodies.avatar, profile,
+                                                                performer=bodies.performer)]
     same = [(lab, g) for lab, g in kept if g.name == take.name]
     if same:
         labels = [lab for lab, _ in same] + [THIS_TAKE]

@@ -1,7 +1,8 @@
 """The recording session: the variations to record, each take judged before the next one.
 
 See :func:`run_session`; ``gesturelab capture session`` wires it to a Flock of
-Birds and to gesturelab's checks (:mod:`gesturelab.simulate.commands_session`).
+Birds (:class:`.studio.FlockStudio`, which imports the driver and pyserial) and
+to gesturelab's checks (:mod:`gesturelab.simulate.cli.session`).
 """
 
 from .drift import mounting_drift_deg, slip_findings
@@ -19,13 +20,12 @@ from .runner import (
     capture_findings,
     run_session,
 )
-from .studio import FlockStudio, Studio
+from .studio import Studio
 from .verdict import Advice, Verdict
 
 __all__ = [
     "LOG_NAME",
     "Advice",
-    "FlockStudio",
     "GestureCheck",
     "Judge",
     "LogRead",

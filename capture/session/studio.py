@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Mapping
-from typing import Any, Protocol, TextIO
+from typing import TYPE_CHECKING, Any, Protocol, TextIO
 
-from ..driver import DriverTiming, Flock, FlockSetup
 from ..exceptions import CaptureError
-from ..recorder import RecordOutcome, record_raw
 from ..sensors import SensorLayout
+
+if TYPE_CHECKING:  # the driver (and pyserial) only when a flock is opened
+    from ..driver import DriverTiming, FlockSetup
+    from ..recorder import RecordOutcome
 
 
 class Studio(Protocol):
@@ -35,25 +37,30 @@ class FlockStudio:
         setup: formats, rate, hemisphere.
         calibrate_seconds: default-pose seconds at the start of every recording [s].
         baudrate: the line's baud rate.
-        timing: the driver's waits.
+        timing: the driver's waits (default: the manual's, :class:`DriverTiming`).
         progress: a terminal for the live status line, or None.
         notify: receives the driver's one-line remarks.
     """
 
     def __init__(self, port: str, layout: SensorLayout, setup: FlockSetup, *,
                  calibrate_seconds: float, baudrate: int = 115200,
-                 timing: DriverTiming = DriverTiming(), progress: TextIO | None = None,
+                 timing: DriverTiming | None = None, progress: TextIO | None = None,
                  notify: Callable[[str], None] | None = None) -> None:
+        from ..driver import DriverTiming, Flock
+
         self.layout = layout
         self.setup = setup
         self.calibrate_seconds = calibrate_seconds
         self.progress = progress
         self.notify = notify
-        self._flock = Flock(port, baudrate=baudrate, timing=timing, notify=notify)
+        self._flock = Flock(port, baudrate=baudrate, timing=timing or DriverTiming(),
+                            notify=notify)
 
     def record(self, raw_path: str | os.PathLike[str], header: Mapping[str, Any],
                seconds: float) -> RecordOutcome:
         """See :class:`Studio`."""
+        from ..recorder import record_raw
+
         if os.path.exists(raw_path):
             raise FileExistsError(f"{raw_path}: a raw log is never written over")
         return record_raw(self._flock, self.layout, raw_path, setup=self.setup, seconds=seconds,

@@ -7,8 +7,9 @@ Two ways a sensor shows it moved on its segment:
 - between takes: every take starts with the default pose, which measures each
   sensor's mounting again; a mounting that turned since the session's
   calibration moved on the segment. Mountings are compared relative to the
-  sensor's reference sensor (its sensed parent segment), so a performer who
-  faces a little differently in another take changes nothing.
+  reference sensor of the sensor's chain (the torso's), so a performer who
+  faces a little differently in another take changes nothing, and a slipped
+  forearm sensor is not blamed on the hand's.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ def mounting_drift_deg(reference: Calibration, now: Calibration,
         layout: the sensors.
 
     Returns:
-        Sensor name -> angle [deg], for every sensor with a reference sensor
+        Sensor name -> angle [deg], for every sensor but the reference sensors
         (a reference sensor alone cannot be told from the performer turning).
     """
     out: dict[str, float] = {}
@@ -49,6 +50,8 @@ def mounting_drift_deg(reference: Calibration, now: Calibration,
         if s.reference is None:
             continue
         r = s.reference
+        while layout.sensors[r].reference is not None:  # up to the chain's reference sensor
+            r = layout.sensors[r].reference
         before = quat.multiply(quat.conjugate(reference.mountings[r]), reference.mountings[i])
         after = quat.multiply(quat.conjugate(now.mountings[r]), now.mountings[i])
         out[s.name] = float(np.degrees(quat.angle_between(before, after)))

@@ -1,0 +1,160 @@
+"""The parts of a recording session: variations, the log, the folder's state, slip, verdicts."""
+
+from __future__ import annotations
+
+import io
+import json
+
+import numpy as np
+import pytest
+
+from gesturelab.capture import (
+    FAST_TIMING,
+    EmulatorServer,
+    FlockEmulator,
+    FlockSetup,
+    ProcessSettings,
+    calibrate,
+    formats_for,
+    heading_frame,
+    parse_sensor_list,
+)
+from gesturelab.capture.session import (
+    Prompter,
+    SessionFolder,
+    SessionLog,
+    SessionPlan,
+    Verdict,
+    mounting_drift_deg,
+    parse_grid_flag,
+    parse_point_flag,
+    plan_variations,
+    read_session_log,
+    run_session,
+    scan_folder,
+)
+from gesturelab.capture.session.studio import FlockStudio
+from gesturelab.model import quaternion as quat
+from gesturelab.model.gst import write_gst
+
+from session_script import SENSORS, good_take, performance
+
+
+def test_variations_are_every_combination_then_the_extra_points():
+    grid = [parse_grid_flag("speed=0,1"), parse_grid_flag("size=0,1"),
+            parse_grid_flag("height=0,1")]
+    vs = plan_variations(grid, [parse_point_flag("speed=0.5,size=0.5,height=0")])
+    assert len(vs) == 9
+    assert vs[0].label == "speed=0 size=0 height=0" and vs[0].nickname == "slow-small-low"
+    assert vs[5].label == "speed=1 size=0 height=1" and vs[5].nickname == "fast-small-high"
+    assert vs[8].nickname == "speed0.5-size0.5-low" and vs[8].stem == "speed0p5_size0p5_low"
+    assert vs[5].matches({"speed": 1.0, "size": 0.0, "height": 1.0})
+    assert not vs[5].matches({"speed": 1.0, "size": 0.0})
+
+
+@pytest.mark.parametrize("bad", ["speed", "speed=", "speed=a,b", "sp eed=0,1", "speed=0,0"])
+def test_bad_grid_flags_say_what_was_expected(bad):
+    with pytest.raises(ValueError, match="expected|numbers|repeat"):
+        parse_grid_flag(bad)
+
+
+def test_a_point_must_name_the_grid_parameters():
+    with pytest.raises(ValueError, match="must give speed, size"):
+        plan_variations([("speed", (0.0, 1.0)), ("size", (0.0, 1.0))], [{"speed": 0.5}])
+
+
+def test_log_appends_and_skips_a_last_line_cut_short(tmp_path):
+    log = SessionLog(tmp_path / "session.jsonl")
+    log.append("start", gesture="b_25")
+    log.append("take", take=2, findings=[{"check": "slip"}], decision="keep")
+    with open(log.path, "a", encoding="utf-8") as f:
+        f.write('{"time": "2026-12-15T07:00:00", "event": "ta')  # a crash mid-line
+    read = read_session_log(log.path)
+    assert [e["event"] for e in read.entries] == ["start", "take"] and read.truncated
+    assert read.of("take")[0]["findings"] == [{"check": "slip"}]
+    lines = log.path.read_text().splitlines()
+    lines.insert(1, "not json")
+    log.path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=r"session.jsonl:2: expected a JSON object"):
+        read_session_log(log.path)
+
+
+def test_folder_state_done_missing_unjudged_and_restore(tmp_path):
+    folder = SessionFolder.at(tmp_path / "b_25")
+    vs = plan_variations([("speed", (0.0, 1.0)), ("size", (0.0, 1.0))])
+    write_gst(good_take(0, 0), folder.path / "sweep_slow_small.gst")   # any file name
+    folder.raw_dir.mkdir(parents=True)
+    (folder.raw_dir / "001_calibration.raw").write_text("x")
+    (folder.raw_dir / "002_slow_big.raw").write_text("x")             # never judged
+    (folder.raw_dir / "003_fast_small.raw").write_text("x")           # kept, file missing
+    SessionLog(folder.log_path).append(
+        "take", take=3, raw="raw/003_fast_small.raw", parameters={"speed": 1.0, "size": 0.0},
+        decision="keep", take_file="fast_small.gst")
+    state = scan_folder(folder, vs)
+    assert [v.nickname for v, _ in state.done] == ["slow-small"]
+    assert [p.name for p in state.unjudged] == ["002_slow_big.raw"]
+    assert [(r.name, t.name) for r, t, _ in state.restore] == [("003_fast_small.raw",
+                                                               "fast_small.gst")]
+    assert [v.nickname for v in state.missing] == ["slow-big", "fast-big"]
+    assert state.next_number == 4
+
+
+def test_mounting_drift_names_the_sensor_that_turned_and_ignores_a_new_heading():
+    layout = parse_sensor_list(SENSORS)
+    rng = np.random.default_rng(5)
+    mounts = quat.normalize(rng.normal(size=(4, 4)))
+
+    def readings(m, heading):
+        h = heading_frame(heading)
+        return [np.tile(quat.multiply(h, m[i]), (20, 1)) for i in range(4)]
+    ref = calibrate(readings(mounts, 0.0))
+    turned = mounts.copy()
+    turned[2] = quat.multiply(turned[2], quat.from_axis_angle([0.0, 0.0, 1.0], np.radians(14)))
+    # The performer faces 20 deg elsewhere: calibrated with the same heading, every
+    # mounting seems to turn; relative to the torso's sensor, only the slipped one does.
+    now = calibrate(readings(turned, 20.0))
+    drift = mounting_drift_deg(ref, now, layout)
+    assert drift["r_forearm"] == pytest.approx(14.0, abs=0.01)
+    assert drift["r_upperarm"] < 1e-6 and drift["r_hand"] < 1e-6
+    same = mounting_drift_deg(ref, calibrate(readings(mounts, 20.0)), layout)
+    assert max(same.values()) < 1e-6
+
+
+def test_verdict_lines():
+    assert Verdict("keep").line() == "keep"
+    warn = {"check": "limb_length", "severity": "warning", "message": "m"}
+    assert Verdict("keep", "m", (warn, warn)).line() == "keep (2 warnings)"
+    assert Verdict("retake", "3 turning points").line() == "retake: 3 turning points"
+    with pytest.raises(ValueError, match="needs a reason"):
+        Verdict("retake")
+
+
+def test_keep_anyway_is_logged_with_its_findings_and_quit_says_what_is_missing(tmp_path):
+    cal = 0.4
+    script = [performance(good_take(1, 0), cal)] * 3
+    layout = parse_sensor_list(SENSORS)
+    folder = SessionFolder.at(tmp_path / "b_25")
+    plan = SessionPlan(folder, plan_variations([("size", (0.0, 1.0))]), layout, 3.5,
+                       ProcessSettings(calibrate_seconds=cal))
+    error = {"check": "joint_limit", "severity": "error", "where": "r_elbow", "first_frame": 3,
+             "last_frame": 9, "value": 160.0, "limit": 160.0, "unit": "deg",
+             "message": "r_elbow flexed 160 deg", "body": "performer"}
+
+    def judge(take, found, kept):
+        return Verdict("retake", "on the performer: r_elbow flexed 160 deg", (error,))
+    out = io.StringIO()
+    # Enter (record), k (keep anyway), q (quit before the second variation).
+    ui = Prompter(out, io.StringIO("\nk\nq\n"))
+    with EmulatorServer(FlockEmulator(script, autoconfig_busy_s=0.02)) as server, \
+            FlockStudio(server.port, layout, FlockSetup(formats_for(4)), calibrate_seconds=cal,
+                        timing=FAST_TIMING) as studio:
+        summary = run_session(plan, studio, judge, prompter=ui)
+    text = out.getvalue()
+    assert "retake: on the performer: r_elbow flexed 160 deg" in text
+    assert "[k keep anyway, r retake, q quit]" in text
+    assert [p.name for p in summary.kept_with_errors] == ["small.gst"]
+    assert summary.stopped == "quit" and [v.label for v in summary.missing] == ["size=1"]
+    assert "missing 1: size=1 (big)" in text and "run the same command again" in text
+    take = read_session_log(folder.log_path).of("take")[0]
+    assert take["decision"] == "keep anyway" and take["findings"][0]["check"] == "joint_limit"
+    assert json.loads(folder.log_path.read_text().splitlines()[-1])["event"] == "end"

@@ -158,3 +158,31 @@ def test_keep_anyway_is_logged_with_its_findings_and_quit_says_what_is_missing(t
     take = read_session_log(folder.log_path).of("take")[0]
     assert take["decision"] == "keep anyway" and take["findings"][0]["check"] == "joint_limit"
     assert json.loads(folder.log_path.read_text().splitlines()[-1])["event"] == "end"
+
+
+def test_a_sensor_moved_between_takes_is_found_against_the_session_calibration(tmp_path):
+    from gesturelab.capture import Flock, Slip, process_raw, record_raw
+    from gesturelab.capture.session import slip_findings
+
+    cal = 0.4
+    layout = parse_sensor_list(SENSORS)
+    moved = performance(good_take(1, 0), cal)
+    turn = tuple(quat.from_axis_angle([1.0, 0.0, 0.0], np.radians(12.0)))
+    # Slipped before the take: the take's own end pose agrees with its own calibration.
+    moved = type(moved)(moved.take, layout, calibration_s=cal, slips=(Slip(2, 0.0, turn),))
+    script = [performance(good_take(1, 0), cal), moved]
+    results = []
+    with EmulatorServer(FlockEmulator(script, autoconfig_busy_s=0.02)) as server, \
+            Flock(server.port, timing=FAST_TIMING) as flock:
+        for i in range(2):
+            out = record_raw(flock, layout, tmp_path / f"{i}.raw", setup=FlockSetup(formats_for(4)),
+                             seconds=3.5, calibrate_seconds=cal)
+            results.append(process_raw(out.raw_path, layout,
+                                       ProcessSettings(calibrate_seconds=cal, seconds=3.5)))
+    reference = results[0].calibration
+    assert slip_findings(results[0], layout, reference, 6.0) == []
+    assert not results[1].slip.slipped  # the in-take check cannot see it
+    found = slip_findings(results[1], layout, reference, 6.0)
+    assert [f["where"] for f in found] == ["r_forearm"], found
+    assert found[0]["value"] == pytest.approx(12.0, abs=0.5)
+    assert found[0]["message"].startswith("r_forearm sensor moved 12 deg since calibration")

@@ -1,4 +1,4 @@
-"""Session latency: the verdict line and the side-by-side preview of a 5 s take, against the old way.
+"""Session latency: the verdict line and the side-by-side preview of a 5 s take, against before.
 
     python benchmarks/bench_session.py [--repeat R]
 

@@ -1,4 +1,4 @@
-"""Session previews: each take on the performer and on the avatar side by side, made in the background.
+"""Session previews: a take on the performer and on the avatar side by side, made in the background.
 
 A :class:`PreviewWorker` owns one worker process (started and warmed up when
 the session starts, so its imports and models are ready by the first take).

@@ -17,7 +17,6 @@ minimum-jerk transitions, a little seeded noise), each with one thing wrong:
 from __future__ import annotations
 
 import importlib.util
-from pathlib import Path
 
 import numpy as np
 

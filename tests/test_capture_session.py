@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import select
 import signal
@@ -11,7 +10,6 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
 
 from gesturelab.capture import EmulatorServer, FlockEmulator
 from gesturelab.capture.session import read_session_log

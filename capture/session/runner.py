@@ -166,7 +166,7 @@ class _Session:
             ui.say(f"  done: {v.label} ({v.nickname}) in {f.relative(p)}")
         for p in state.others:
             ui.say(f"  also in the folder: {f.relative(p)} (not a planned variation)")
-        for p, why in state.unreadable:
+        for _, why in state.unreadable:
             ui.say(f"  unreadable, left alone: {why}")
         for raw in state.unjudged:
             ui.say(f"  {f.relative(raw)}: recorded but never judged (the session stopped "

@@ -37,7 +37,7 @@ from gesturelab.model.gesture import Gesture
 from ..report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK
 from ..session_preview import PreviewBodies, PreviewWorker
 from ..session_verdict import SessionBodies, judge_take
-from ..settings import Profile, profile_for
+from ..settings import profile_for
 from ..validation import ValidationOptions, humanoid_for, validate_paths
 from .arguments import FLOCK_BAUD_RATES, MAX_CALIBRATE_SECONDS, MAX_RECORD_SECONDS, number
 from .arguments import blend_grid as blend_grid_type

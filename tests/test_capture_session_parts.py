@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -186,3 +187,60 @@ def test_a_sensor_moved_between_takes_is_found_against_the_session_calibration(t
     assert [f["where"] for f in found] == ["r_forearm"], found
     assert found[0]["value"] == pytest.approx(12.0, abs=0.5)
     assert found[0]["message"].startswith("r_forearm sensor moved 12 deg since calibration")
+
+
+def test_the_finished_gesture_check_names_the_failing_blend_region():
+    from gesturelab.simulate.cli.session import gesture_check
+    from gesturelab.simulate.validation import ValidationOptions
+
+    from conftest import GESTURES
+
+    kept = [(p, None) for p in sorted((GESTURES / "cross").glob("*.gst"))]
+    lines, ok = gesture_check(kept, ValidationOptions(blend_grid=3))
+    assert not ok
+    assert any(": blend: " in line and "height" in line for line in lines), lines
+    lines, ok = gesture_check([(p, None) for p in sorted((GESTURES / "b_25").glob("*.gst"))],
+                              ValidationOptions(blend_grid=3))
+    assert ok and lines[-1].startswith("4 takes pass"), lines
+
+
+def test_a_pulled_cable_stops_the_session_with_the_raw_log_kept(tmp_path):
+    from gesturelab.capture import Fault
+
+    cal = 0.4
+    layout = parse_sensor_list(SENSORS)
+    folder = SessionFolder.at(tmp_path / "b_25")
+    plan = SessionPlan(folder, plan_variations([("size", (0.0, 1.0))]), layout, 3.5,
+                       ProcessSettings(calibrate_seconds=cal))
+    out = io.StringIO()
+    script = [performance(good_take(1, 0), cal)] * 2
+    emu = FlockEmulator(script, autoconfig_busy_s=0.02)
+    with EmulatorServer(emu, [Fault("disconnect", at_s=1.5)]) as server, \
+            FlockStudio(server.port, layout, FlockSetup(formats_for(4)), calibrate_seconds=cal,
+                        timing=FAST_TIMING) as studio:
+        # The fault's clock restarts with every stream: the calibration's lasts 0.7 s, so
+        # the cable comes out 1.5 s into the take after it.
+        summary = run_session(plan, studio, lambda t, f, k: Verdict("keep"),
+                              prompter=Prompter(out, assume_default=True))
+    assert summary.stopped == "disconnect", out.getvalue()
+    assert "ended early" in out.getvalue() and "raw log kept in raw/002_small.raw" in out.getvalue()
+    assert (folder.raw_dir / "002_small.raw").stat().st_size > 0
+    entry = read_session_log(folder.log_path).of("take")[-1]
+    assert entry["ended"] == "disconnect" and entry["decision"] is None
+    assert [v.label for v in summary.missing] == ["size=0", "size=1"]
+
+
+def test_exit_codes_of_a_session():
+    from gesturelab.capture.session import SessionSummary
+    from gesturelab.simulate.cli.session import _exit_code
+
+    def summary(**kw):
+        base = dict(kept=(), retakes=(), missing=(), stopped="", kept_with_errors=(),
+                    gesture_ok=True, verdict_s=(), preview_s=())
+        return SessionSummary(**{**base, **kw})
+    assert _exit_code(summary()) == 0
+    assert _exit_code(summary(stopped="quit", gesture_ok=None)) == 0
+    assert _exit_code(summary(gesture_ok=False)) == 1
+    assert _exit_code(summary(kept_with_errors=(Path("a.gst"),))) == 1
+    assert _exit_code(summary(stopped="disconnect")) == 2
+    assert _exit_code(summary(stopped="interrupted")) == 2

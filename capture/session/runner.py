@@ -18,6 +18,7 @@ and so is the hardware (:class:`.studio.Studio`). What it owns:
 from __future__ import annotations
 
 import dataclasses
+import os
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -256,7 +257,15 @@ class _Session:
             found = capture_findings(result, self.plan.layout, self.reference,
                                      self.plan.processing.slip_limit_deg)
             gesture = result.gesture
-            verdict = self.judge(gesture, found, [(str(p), g) for p, g in kept])
+            try:
+                verdict = self.judge(gesture, found, [(str(p), g) for p, g in kept])
+            except (KeyboardInterrupt, SystemExit):
+                raise
+            except Exception as e:  # noqa: BLE001 - a check's failure costs this verdict only
+                if os.environ.get("GESTURELAB_DEBUG"):
+                    raise
+                verdict = Verdict("retake", f"the take could not be judged ({type(e).__name__}: "
+                                  f"{e}; GESTURELAB_DEBUG=1 shows the traceback)", tuple(found))
         latency = time.perf_counter() - t_end
         self.verdict_s.append(latency)
         ui.say(f"take {n} {v.label}: {verdict.line()}   [{latency:.2f} s after the take]")
@@ -269,12 +278,11 @@ class _Session:
             job = self.preview(gesture, verdict, f.preview_path(raw))
             self.jobs.append((job, t_end))
             ui.say(f"  preview: {f.relative(job.path)} (made in the background)")
-        keep_key = "k"
         keys = {"k": "keep" if verdict.advice == "keep" else "keep anyway", "r": "retake",
                 "q": "quit"}
         if gesture is None:
             keys.pop("k")
-        default = keep_key if verdict.advice == "keep" and gesture is not None else "r"
+        default = "k" if verdict.advice == "keep" and gesture is not None else "r"
         key = ui.ask(f"take {n}:", keys, default)
         self.report_previews()
         if key == "k" and gesture is not None:

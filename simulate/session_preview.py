@@ -23,6 +23,7 @@ from typing import Any
 
 from gesturelab.capture.session import Verdict
 from gesturelab.model.gesture import Gesture
+from gesturelab.model.humanoid import Humanoid
 
 #: The preview's frame size (width, height) [px]: two panels of 240 x 270.
 PREVIEW_SIZE = (480, 270)
@@ -48,7 +49,7 @@ class PreviewBodies:
     library: str = "."
 
 
-def _humanoids(bodies: PreviewBodies):
+def _humanoids(bodies: PreviewBodies) -> tuple[Humanoid, Humanoid | None]:
     from .settings import profile_for
     from .validation import humanoid_for
 
@@ -115,7 +116,7 @@ class PreviewJob:
 
     path: Path
     started: float
-    future: Future = field(repr=False)
+    future: Future[int] = field(repr=False)
     done_at: float | None = None
     error: str = ""
 
@@ -164,7 +165,7 @@ class PreviewWorker:
                                 verdict.advice, str(path), self.size)
         job = PreviewJob(Path(path), started, fut)
 
-        def done(f: Future, job: PreviewJob = job) -> None:
+        def done(f: Future[int], job: PreviewJob = job) -> None:
             if f.exception() is None:
                 job.done_at = time.perf_counter()
         fut.add_done_callback(done)

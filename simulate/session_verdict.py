@@ -84,7 +84,7 @@ def _reason(item: Mapping[str, Any]) -> str:
     return msg
 
 
-def _order(item: Mapping[str, Any]) -> tuple:
+def _order(item: Mapping[str, Any]) -> tuple[bool, int]:
     group = "consistency" if item["check"] == "consistency" else item.get("body", "")
     return (item["severity"] != "error", _PRIORITY.get(group, 9))
 

@@ -49,9 +49,9 @@ def mounting_drift_deg(reference: Calibration, now: Calibration,
     for i, s in enumerate(layout.sensors):
         if s.reference is None:
             continue
-        r = s.reference
-        while layout.sensors[r].reference is not None:  # up to the chain's reference sensor
-            r = layout.sensors[r].reference
+        r: int = s.reference
+        while (up := layout.sensors[r].reference) is not None:  # to the chain's reference
+            r = up
         before = quat.multiply(quat.conjugate(reference.mountings[r]), reference.mountings[i])
         after = quat.multiply(quat.conjugate(now.mountings[r]), now.mountings[i])
         out[s.name] = float(np.degrees(quat.angle_between(before, after)))

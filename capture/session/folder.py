@@ -140,22 +140,22 @@ def scan_folder(folder: SessionFolder, variations: Sequence[Variation]) -> Sessi
             done.append((v, hit))
             used.add(hit)
     log = read_session_log(folder.log_path)
-    decided = {e.get("raw") for e in log.of("take") if e.get("decision")}
+    decided = {entry.get("raw") for entry in log.of("take") if entry.get("decision")}
     raws = sorted(folder.raw_dir.glob("*.raw")) if folder.raw_dir.is_dir() else []
     unjudged = tuple(p for p in raws if folder.relative(p) not in decided
                      and not p.stem.endswith("_" + CALIBRATION_STEM))
     numbers = [int(m.group(1)) for p in raws if (m := _RAW.match(p.name))]
-    numbers += [int(e.get("take", 0)) for e in log.of("take")]
-    restore = []
+    numbers += [int(entry.get("take", 0)) for entry in log.of("take")]
+    restore: list[tuple[Path, Path, Variation]] = []
     done_vars = {v for v, _ in done}
-    for e in log.of("take"):
-        if e.get("decision") not in ("keep", "keep anyway") or not e.get("take_file"):
+    for entry in log.of("take"):
+        if entry.get("decision") not in ("keep", "keep anyway") or not entry.get("take_file"):
             continue
-        target = folder.path / e["take_file"]
-        v = next((x for x in variations if x.matches(e.get("parameters", {}))), None)
-        if not target.exists() and v is not None and v not in done_vars:
-            restore.append((folder.path / e["raw"], target, v))
-            done_vars.add(v)
+        target = folder.path / entry["take_file"]
+        point = next((x for x in variations if x.matches(entry.get("parameters", {}))), None)
+        if not target.exists() and point is not None and point not in done_vars:
+            restore.append((folder.path / entry["raw"], target, point))
+            done_vars.add(point)
     missing = tuple(v for v in variations if v not in done_vars)
     others = tuple(p for p, _ in kept if p not in used)
     return SessionState(tuple(done), missing, others, tuple(kept), unjudged, tuple(restore),

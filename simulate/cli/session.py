@@ -17,8 +17,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from gesturelab.capture.pipeline import ProcessSettings
 from gesturelab.capture.sensors import parse_sensor_list
@@ -27,6 +28,7 @@ from gesturelab.capture.session import (
     SessionFolder,
     SessionPlan,
     SessionSummary,
+    Verdict,
     parse_grid_flag,
     parse_point_flag,
     plan_variations,
@@ -47,14 +49,16 @@ _PROG = "gesturelab capture session"
 
 def _grid(text: str) -> tuple[str, tuple[float, ...]]:
     try:
-        return parse_grid_flag(text)
+        name, values = parse_grid_flag(text)
+        return name, values
     except ValueError as e:
         raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def _point(text: str) -> dict[str, float]:
     try:
-        return parse_point_flag(text)
+        point: dict[str, float] = parse_point_flag(text)
+        return point
     except ValueError as e:
         raise argparse.ArgumentTypeError(str(e)) from None
 
@@ -162,13 +166,14 @@ def _run(args: argparse.Namespace) -> int:
     processing = ProcessSettings(calibrate_seconds=args.calibrate_seconds)
     plan = SessionPlan(folder, variations, layout, args.seconds, processing)
 
-    def judge(take, found, kept):
+    def judge(take: Gesture, found: Sequence[Mapping[str, Any]],
+              kept: Sequence[tuple[str, Gesture]]) -> Verdict:
         return judge_take(take, found, kept, bodies, profile)
 
     options = ValidationOptions(profile=args.profile, performer=args.performer,
                                 avatar=args.avatar, blend_grid=args.blend_grid)
 
-    def check(kept):
+    def check(kept: Sequence[tuple[Path, Gesture]]) -> tuple[list[str], bool]:
         return gesture_check(kept, options)
 
     said: set[str] = set()

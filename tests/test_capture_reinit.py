@@ -91,3 +91,31 @@ def test_script_of_performances_must_share_the_sensors():
     with pytest.raises(ValueError, match="same sensors"):
         FlockEmulator([Performance(take, parse_sensor_list(LAYOUT)),
                        Performance(take, parse_sensor_list("torso,r_upperarm,r_forearm"))])
+
+
+def test_emulate_cli_scripts_several_takes(tmp_path, capsys, monkeypatch):
+    import gesturelab.simulate.cli.capture as cmd
+    from gesturelab.model.gst import write_gst
+    from gesturelab.simulate.cli import main
+
+    a, b = tmp_path / "a.gst", tmp_path / "b.gst"
+    write_gst(_take(30.0), a)
+    write_gst(_take(60.0), b)
+    made = []
+    from gesturelab.capture import emulator  # the command imports it when it runs
+
+    class Spy(emulator.FlockEmulator):
+        def __init__(self, performance, **kw):
+            super().__init__(performance, **kw)
+            made.append(self)
+    monkeypatch.setattr(emulator, "FlockEmulator", Spy)
+
+    def stop_soon(_s):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(cmd.time, "sleep", stop_soon)
+    assert main(["capture", "emulate", "--take", str(a), "--take", str(b)]) == 0
+    out = capsys.readouterr().out
+    assert f"performing {a}, then {b} (one per recording; the last repeats)" in out
+    assert [p.take.n_frames for p in made[0].script] == [41, 41]
+    assert [round(float(np.degrees(quat.angle(p.take.rotations[20, 1])))) for p in
+            made[0].script] == [30, 60]

@@ -88,7 +88,9 @@ def add_capture_arguments(cap: argparse.ArgumentParser) -> None:
     emu = sub.add_parser("emulate", help="a Flock of Birds emulator on a pseudo-terminal",
                          description="Perform a take as a Flock of Birds on a pseudo-terminal; "
                          "`capture record --port` records from it.")
-    emu.add_argument("--take", required=True, help="the .gst take to perform")
+    emu.add_argument("--take", required=True, action="append",
+                     help="the .gst take to perform; repeated, a scripted performer: each "
+                     "recording performs the next take (the last one repeats)")
     emu.add_argument("--birds", type=whole_number(1, 14, "a number of birds"),
                      help="birds in the flock (default: one per segment the take needs, plus "
                      "the torso)")
@@ -188,12 +190,18 @@ def _emulate(args: argparse.Namespace) -> int:
     from gesturelab.capture.performance import Performance
     from gesturelab.capture.ptyserver import EmulatorServer
 
-    take = read_gst(args.take).gesture
-    layout = layout_for_take(take.joints, birds=args.birds)
-    server = EmulatorServer(FlockEmulator(Performance(take, layout)))
+    takes = [read_gst(t).gesture for t in args.take]
+    layout = layout_for_take(takes[0].joints, birds=args.birds)
+    for path, take in zip(args.take[1:], takes[1:], strict=True):
+        if layout_for_take(take.joints, birds=args.birds).names != layout.names:
+            raise ValueError(f"{path}: expected the sensors of {args.take[0]} "
+                             f"({','.join(layout.names)}), found joints {', '.join(take.joints)}")
+    server = EmulatorServer(FlockEmulator([Performance(take, layout) for take in takes]))
     port = server.start()
     try:
-        print(f"Flock of Birds emulator on {port} performing {args.take}", flush=True)
+        shown = ", then ".join(args.take) + (" (one per recording; the last repeats)"
+                                             if len(takes) > 1 else "")
+        print(f"Flock of Birds emulator on {port} performing {shown}", flush=True)
         print(f"  --port {port} --sensors {','.join(layout.names)}", flush=True)
         print("  (1 s default pose to calibrate, then the take; Ctrl-C to stop)", flush=True)
         while server.error is None and not server.disconnected.is_set():

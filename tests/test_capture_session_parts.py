@@ -130,7 +130,7 @@ def test_verdict_lines():
         Verdict("retake")
 
 
-def test_keep_anyway_is_logged_with_its_findings_and_quit_says_what_is_missing(tmp_path):
+def test_calibrate_again_keep_anyway_and_quit(tmp_path):
     cal = 0.4
     script = [performance(good_take(1, 0), cal)] * 3
     layout = parse_sensor_list(SENSORS)
@@ -144,8 +144,8 @@ def test_keep_anyway_is_logged_with_its_findings_and_quit_says_what_is_missing(t
     def judge(take, found, kept):
         return Verdict("retake", "on the performer: r_elbow flexed 160 deg", (error,))
     out = io.StringIO()
-    # Enter (record), k (keep anyway), q (quit before the second variation).
-    ui = Prompter(out, io.StringIO("\nk\nq\n"))
+    # c (calibrate again), Enter (record), k (keep anyway), q (quit before the second one).
+    ui = Prompter(out, io.StringIO("c\n\nk\nq\n"))
     with EmulatorServer(FlockEmulator(script, autoconfig_busy_s=0.02)) as server, \
             FlockStudio(server.port, layout, FlockSetup(formats_for(4)), calibrate_seconds=cal,
                         timing=FAST_TIMING) as studio:
@@ -156,6 +156,8 @@ def test_keep_anyway_is_logged_with_its_findings_and_quit_says_what_is_missing(t
     assert [p.name for p in summary.kept_with_errors] == ["small.gst"]
     assert summary.stopped == "quit" and [v.label for v in summary.missing] == ["size=1"]
     assert "missing 1: size=1 (big)" in text and "run the same command again" in text
+    assert text.count("calibrated: 4 sensors") == 2
+    assert len(read_session_log(folder.log_path).of("calibration")) == 2
     take = read_session_log(folder.log_path).of("take")[0]
     assert take["decision"] == "keep anyway" and take["findings"][0]["check"] == "joint_limit"
     assert json.loads(folder.log_path.read_text().splitlines()[-1])["event"] == "end"

@@ -117,8 +117,12 @@ def judge_take(take: Gesture, capture_found: Sequence[Mapping[str, Any]],
     if same:
         labels = [lab for lab, _ in same] + [THIS_TAKE]
         pairs = check_consistency(labels, [g for _, g in same] + [take], profile["consistency"])
-        # Only what this take does differently (a kept take that disagrees was kept anyway).
         found += [_as_dict(f, "kept takes") for lab, f in pairs if lab == THIS_TAKE]
+        # A kept take that is now the odd one out: told, but not this take's fault.
+        found += [{**_as_dict(f, "kept takes"), "severity": "warning",
+                   "message": f"{f.message} (a take kept earlier: retake it if it stays the "
+                              f"odd one)"}
+                  for lab, f in pairs if lab != THIS_TAKE and f.severity == "error"]
     found.sort(key=_order)
     errors = [f for f in found if f["severity"] == "error"]
     seconds = time.perf_counter() - t0

@@ -246,3 +246,23 @@ def test_exit_codes_of_a_session():
     assert _exit_code(summary(kept_with_errors=(Path("a.gst"),))) == 1
     assert _exit_code(summary(stopped="disconnect")) == 2
     assert _exit_code(summary(stopped="interrupted")) == 2
+
+
+def test_verdicts_name_the_take_that_disagrees():
+    from gesturelab.simulate.session_verdict import SessionBodies, judge_take
+    from gesturelab.simulate.settings import default_profile
+    from gesturelab.simulate.validation import body_humanoid
+
+    from session_script import extra_turn_take
+
+    profile = default_profile()
+    bodies = SessionBodies(body_humanoid("performer_female"), "performer_female",
+                           body_humanoid("long_limbs"), "long_limbs")
+    v = judge_take(extra_turn_take(), [], [("slow_small.gst", good_take(0, 0))], bodies, profile)
+    assert v.line() == "retake: 3 turning points in r_shoulder, the other takes have 1"
+    # The odd take kept anyway, then two that agree: the new take is kept, the odd one named.
+    kept = [("odd.gst", extra_turn_take()), ("slow_small.gst", good_take(0, 0))]
+    v = judge_take(good_take(1, 0), [], kept, bodies, profile)
+    assert v.advice == "keep", v.line()
+    assert any(f["check"] == "consistency" and f["message"].startswith("odd.gst: r_shoulder")
+               and "a take kept earlier" in f["message"] for f in v.findings), v.findings

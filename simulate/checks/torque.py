@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import mujoco
+import numpy as np
 
 from gesturelab.model.humanoid import Humanoid
 

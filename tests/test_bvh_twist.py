@@ -2,10 +2,11 @@
 
 The importer turns each BVH joint's world orientation into an H-Anim segment
 orientation with one constant per segment and clip (``rest_pose.align_rest``);
-the elbow's hinge axis, read from the elbow's own rotations in the frames where
-it is clearly bent, fixes the upper arm's twist once. So the take's shoulder
-rotation changes from frame to frame exactly as the clip's does, straight
-elbows included, and its anatomical ranges are those of the capture.
+the elbow's hinge axis, read from the forearm's bone directions in the frames
+where it is bent (``rest_pose.bone_hinge_axis``), fixes the upper arm's twist
+once. So the take's shoulder rotation changes from frame to frame exactly as
+the clip's does, straight elbows included, and its anatomical ranges are those
+of the capture.
 """
 
 from __future__ import annotations
@@ -37,7 +38,10 @@ def arm_ranges(g) -> dict[str, float]:
     for m in measures(g, default_profile()["joint_limit"]):
         base = m.where[2:]
         if base == "shoulder" and m.positive == "externally rotated":
-            out[f"{m.where} twist"] = float(np.abs(m.values).max())
+            # Near overhead the twist is ill-defined (joint_limit says so in a warning):
+            # only the frames where it can be judged are ranges of the capture.
+            judged = m.values if m.unreliable is None else m.values[~m.unreliable]
+            out[f"{m.where} twist"] = float(np.abs(judged).max()) if judged.size else 0.0
         elif base == "elbow" and m.positive in ("supinated", "pronated"):
             out[f"{m.where} pronation"] = float(np.abs(m.values).max())
         elif base == "wrist" and m.positive == "radially deviated":

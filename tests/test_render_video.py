@@ -100,14 +100,18 @@ def test_consecutive_frames_differ_where_the_take_moves(decoded):
         assert d > 0.02, f"frames {i} and {i + 1} look the same (mean difference {d:.3f})"
 
 
-def test_the_humanoid_is_in_frame_and_off_the_edges_all_take(decoded):
-    _, _, video = decoded
+def test_the_humanoid_is_in_frame_and_off_the_edges_all_take(case, humanoid):
+    g, findings, _ = case
     vh, w = LAYOUT.view_height, LAYOUT.width
-    for i, f in enumerate(video):
-        ys, xs = np.nonzero(body_mask(f))
-        assert len(ys) > 300, f"frame {i}: the humanoid is (nearly) missing"
-        assert ys.min() >= 3 and xs.min() >= 3, f"frame {i}: touches the top or left edge"
-        assert ys.max() <= vh - 4 and xs.max() <= w - 4, f"frame {i}: touches an edge"
+    for view in ("front", "side", "both"):
+        frames = render_frames(g, humanoid, findings, layout=LAYOUT, view=view, close_up=False)
+        for i, f in enumerate(frames):
+            ys, xs = np.nonzero(body_mask(f))
+            assert len(ys) > 300, f"{view} frame {i}: the humanoid is (nearly) missing"
+            assert ys.min() >= 3 and xs.min() >= 3, f"{view} frame {i}: touches the top or left"
+            assert xs.max() <= w - 4, f"{view} frame {i}: touches the right edge"
+            # An arm take is framed from the waist up: the legs leave at the bottom.
+            assert ys.max() >= vh - 2, f"{view} frame {i}: the whole body is shown"
 
 
 def test_the_error_colour_shows_only_during_the_findings_frames(case, decoded):
@@ -165,3 +169,50 @@ def test_high_quality_renders_the_same_frames_with_shadows(humanoid):
     assert len(high) == len(fast) == 6 and high[0].shape == fast[0].shape
     # Shadows and reflections darken and change the floor: the pictures differ.
     assert np.abs(view(high[3]) - view(fast[3])).mean() > 0.5
+
+
+def test_frames_are_encoded_on_a_writer_thread_fed_by_a_bounded_queue(case, tmp_path):
+    import threading
+
+    _, _, frames = case
+    seen = []
+
+    def on_frame(i, frame):
+        seen.append(any(t.name == "gesturelab-encoder" for t in threading.enumerate()))
+
+    assert write_mp4(tmp_path / "t.mp4", iter(frames), FPS, on_frame=on_frame,
+                     queue_frames=2) == N
+    assert all(seen) and len(seen) == N
+    assert not any(t.name == "gesturelab-encoder" for t in threading.enumerate())  # joined
+    with pytest.raises(ValueError, match="queue_frames"):
+        write_mp4(tmp_path / "u.mp4", iter(frames), FPS, queue_frames=0)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.mp4"]
+
+
+def test_an_encoder_failure_is_a_render_error_and_leaves_nothing(case, tmp_path, monkeypatch):
+    from gesturelab.simulate.render import encoder
+    from gesturelab.simulate.render.exceptions import RenderError
+
+    _, _, frames = case
+
+    class Broken:
+        def __init__(self, *a, **k):
+            self.n = 0
+
+        def append_data(self, frame):
+            self.n += 1
+            if self.n == 5:
+                raise OSError(28, "No space left on device")
+
+        def close(self):
+            pass
+
+    import imageio.v2 as iio
+
+    monkeypatch.setattr(iio, "get_writer", lambda *a, **k: Broken())
+    with pytest.raises(RenderError, match="No space left"):
+        write_mp4(tmp_path / "x.mp4", iter(frames), FPS)
+    assert list(tmp_path.iterdir()) == []
+    e = encoder.FrameEncoder(tmp_path / "y.mp4", FPS, QUALITIES["fast"])
+    e.abort()
+    e.abort()  # idempotent

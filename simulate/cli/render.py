@@ -14,6 +14,7 @@ from gesturelab.model.exceptions import GestureLabError
 
 from ..report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK
 from .arguments import add_xyzw, quaternion_order, size
+from .backend import add_ray_argument, backend_for, task_map_for
 from .errors import guarded
 from .outputs import existing_files, refuse_render_over_inputs, run_inputs
 
@@ -34,11 +35,15 @@ def add_render_arguments(p: argparse.ArgumentParser, *, paths: bool = True) -> N
                        "bundled name)")
         p.add_argument("--retargeted", metavar="FILE", help="with --performer/--avatar: a third "
                        "panel, this take (from `gesturelab retarget`) on the avatar")
+        add_ray_argument(p)
     p.add_argument("--size", type=size, default=(640, 480), metavar="WxH",
                    help="frame size in pixels, even numbers from 160x120 to 1920x1080 "
                    "(default 640x480)")
     p.add_argument("--quality", choices=("fast", "high"), default="fast",
                    help="fast (default: no shadows, reflections or multisampling) or high")
+    p.add_argument("--view", choices=("front", "side", "both"), default=None,
+                   help="camera: front, side, or both as two panels (default both; front for "
+                   "--performer/--avatar panels)")
 
 
 def _print_written(done) -> None:
@@ -69,12 +74,15 @@ def _run(args: argparse.Namespace) -> int:
         return _run_side_by_side(args, backend)
     refuse_render_over_inputs("--out", args.out, run_inputs(args.paths))
     # The same verdicts as validate: every take's checks and the gesture-level ones.
-    run = validate_paths(args.paths, validation_options(args))
+    run = validate_paths(args.paths, validation_options(args), map_tasks=task_map_for(args))
     for path, why in run.problems:
         print(f"gesturelab: {path}: {why}", file=sys.stderr)
     for r in run.reports:
         if r.error is not None:
             print(f"gesturelab: {r.error}", file=sys.stderr)
+    if run.interrupted:
+        print("gesturelab: interrupted: no video written", file=sys.stderr)
+        return EXIT_BAD_INPUT
     done = render_validated(list(zip(run.reports, run.gestures, strict=True)), args,
                             run.profiles, backend)
     _print_written(done)
@@ -84,9 +92,8 @@ def _run(args: argparse.Namespace) -> int:
 def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
     """``render TAKE --performer P --avatar A [--retargeted R]``: one mp4 per take."""
     from ..checks.limb_length import compare, snapshot
-    from ..render.names import output_path, safe_stem
     from ..render.quality import quality
-    from ..render.side_by_side import Panel, render_side_by_side
+    from ..render.side_by_side import Panel, render_side_by_side, side_by_side_paths
     from ..settings import profile_for
     from ..validation import check_gesture, humanoid_for, read_take_report
 
@@ -103,7 +110,7 @@ def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
         [args.retargeted, args.performer, args.avatar, getattr(args, "profile", None)])])
     order = quaternion_order(args)
     failed = False
-    for path in args.paths:
+    for path, video in zip(args.paths, side_by_side_paths(args.out, args.paths), strict=True):
         report, g = read_take_report(path, order=order)
         if g is None:
             print(f"gesturelab: {report.error}", file=sys.stderr)
@@ -124,9 +131,9 @@ def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
             verdict = "fail" if any(f.severity == "error" for f in found) else "pass"
             failed |= verdict == "fail" and body is avatar and take is (retargeted or g)
             panels.append(Panel(label, take, body, tuple(found), verdict))
-        video = output_path(args.out, safe_stem(f"{g.name}_side_by_side"), ".mp4")
         n = render_side_by_side(panels, video, size=tuple(args.size),
-                                quality=quality(args.quality), backend=backend)
+                                quality=quality(args.quality), backend=backend,
+                                view=args.view or "front")
         print(f"wrote {video} ({n} frames, {len(panels)} panels: "
               f"{'; '.join(p.label + ' ' + p.verdict for p in panels)})")
     return EXIT_IMPLAUSIBLE if failed else EXIT_OK
@@ -140,12 +147,21 @@ def render_validated(items, args: argparse.Namespace, profiles=None, backend: st
     ``args.quality`` as parsed. Raises what :func:`.render.render_reports` raises.
     """
     from ..render.batch import render_reports
+    from ..render.views import DEFAULT_VIEW
 
     out_dir = getattr(args, "out", None) or getattr(args, "render", None) or "renders"
+    if getattr(args, "ray", None) is not None:
+        from ..render.remote import render_reports_on
+
+        return render_reports_on(backend_for(args), [r for r, _ in items], out_dir,
+                                 size=tuple(args.size), quality=args.quality,
+                                 profile=profiles or None, order=quaternion_order(args),
+                                 avatar=getattr(args, "avatar", None))
     return render_reports(items, out_dir, size=tuple(args.size), quality=args.quality,
                           profile=profiles or None,
                           order=quaternion_order(args),
-                          backend=backend, avatar=getattr(args, "avatar", None))
+                          backend=backend, avatar=getattr(args, "avatar", None),
+                          view=getattr(args, "view", None) or DEFAULT_VIEW)
 
 
 __all__ = ["add_render_arguments", "render_validated", "run_render"]

@@ -62,12 +62,41 @@ def _font(px: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
 
 
 def _fit(draw: ImageDraw.ImageDraw, text: str, font, width: int) -> str:
-    """``text`` cut with an ellipsis to fit ``width`` pixels."""
-    if draw.textlength(text, font=font) <= width:
+    """``text`` cut with an ellipsis to fit ``width`` pixels.
+
+    The longest prefix that fits with the ellipsis, found by bisection: about
+    log2(len) measurements, not one per character dropped (a caption listing
+    hundreds of findings is thousands of characters). No glyph is narrower than
+    a pixel, so nothing past ``width`` characters is ever measured.
+    """
+    if len(text) <= width and draw.textlength(text, font=font) <= width:
         return text
-    while text and draw.textlength(text + "…", font=font) > width:
-        text = text[:-1]
-    return text + "…"
+    text = text[:max(width, 0)]
+    lo, hi = 0, len(text)
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if draw.textlength(text[:mid] + "…", font=font) <= width:
+            lo = mid
+        else:
+            hi = mid - 1
+    return text[:lo] + "…"
+
+
+#: Strips with a set of active findings kept for reuse (consecutive frames share one).
+CACHED_STRIPS = 16
+
+
+def active_by_frame(findings: Sequence[Finding], n_frames: int) -> list[tuple[int, ...]]:
+    """The indices of the findings that hold in each frame, in order, per frame 0..n_frames-1.
+
+    Built finding by finding over its own frames (not frame by frame over every
+    finding), so many findings on a long take cost their spans, not their product.
+    """
+    out: list[list[int]] = [[] for _ in range(max(n_frames, 0))]
+    for i, f in enumerate(findings):
+        for k in range(max(f.first_frame, 0), min(f.last_frame, n_frames - 1) + 1):
+            out[k].append(i)
+    return [tuple(a) for a in out]
 
 
 class Overlay:
@@ -89,6 +118,7 @@ class Overlay:
         self._font2 = _font(round(ch * 0.3))
         self._line2_y = round(ch * 0.55)
         self._base = self._draw_base()
+        self._by_frame: list[tuple[int, ...]] | None = None
         self._cache: dict[tuple[int, ...], Image.Image] = {}
         self._n = max(caption.n_frames, 1)
         self._x = np.round(np.arange(self._n + 1) * w / self._n).astype(int)
@@ -134,12 +164,16 @@ class Overlay:
         return img
 
     def _active(self, frame: int) -> tuple[int, ...]:
+        if self._by_frame is None:
+            self._by_frame = active_by_frame(self.findings, self.caption.n_frames)
+        if 0 <= frame < len(self._by_frame):
+            return self._by_frame[frame]
         return tuple(i for i, f in enumerate(self.findings)
                      if f.first_frame <= frame <= f.last_frame)
 
     def _with_findings(self, active: tuple[int, ...]) -> Image.Image:
-        """The base with the second line's findings part (cached per set of findings)."""
-        img = self._cache.get(active)
+        """The base with the second line's findings part (the last few sets of findings cached)."""
+        img = self._cache.pop(active, None)
         if img is None:
             img = self._base.copy()
             if active:
@@ -151,7 +185,9 @@ class Overlay:
                 d.text((x, self._line2_y), _fit(d, text, self._font2, self.layout.width - x -
                                                 self._pad),
                        font=self._font2, fill=ERROR_RGB if worst else WARNING_RGB)
-            self._cache[active] = img
+        self._cache[active] = img  # most recent last
+        while len(self._cache) > CACHED_STRIPS:
+            del self._cache[next(iter(self._cache))]
         return img
 
     def _findings_x(self) -> int:

@@ -11,8 +11,9 @@ and what retargeting gives back.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -23,9 +24,11 @@ from gesturelab.model.humanoid import Humanoid
 from ..findings import Finding
 from .frames import render_frames
 from .layout import layout_for
+from .names import output_path, output_stems
 from .overlay import _font
 from .quality import RenderQuality
 from .video import write_mp4
+from .views import ViewName
 
 
 @dataclass(frozen=True)
@@ -58,38 +61,65 @@ def _label(frame: np.ndarray, text: str) -> np.ndarray:
     return np.asarray(img)
 
 
-def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
-                        quality: RenderQuality, backend: str | None = None) -> list[np.ndarray]:
-    """The combined frames, (height, width, 3) uint8 each, one per take frame.
+def side_by_side_paths(out_dir: str | os.PathLike[str],
+                       takes: Sequence[str | os.PathLike[str]]) -> list[Path]:
+    """Where the side-by-side video of each take goes: ``out_dir/STEM_side_by_side.mp4``.
+
+    STEM is the take's own video's (:func:`.names.output_stems`: the file's
+    stem, with folders or a number added where two would clash), so two takes
+    of one gesture in one run never write one file over the other.
+    """
+    return [output_path(out_dir, f"{stem}_side_by_side", ".mp4") for stem in output_stems(takes)]
+
+
+def iter_side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
+                             quality: RenderQuality, backend: str | None = None,
+                             view: ViewName = "front") -> Iterator[np.ndarray]:
+    """The combined frames, (height, width, 3) uint8 each, one per take frame, as rendered.
+
+    The panels are rendered in step, frame by frame, so an encoder can take each
+    frame while the next is drawn and a long take is never all in memory.
 
     Args:
+        panels: what each panel shows, left to right.
         size: the whole frame (width, height) [px]; each panel gets an even
             share of the width.
+        quality: the render preset.
+        backend: the OpenGL backend (default: chosen automatically).
+        view: each panel's view (:mod:`.views`); ``front`` by default, since
+            the panels are already a fraction of the width.
     """
     width, height = size
     each = (width // len(panels)) // 2 * 2
     layout = layout_for(each, height)
-    n = max(p.gesture.n_frames for p in panels)
-    columns = []
-    for p in panels:
-        frames = [_label(f, p.label) for f in render_frames(
-            p.gesture, p.humanoid, p.findings, layout=layout, quality=quality,
-            verdict=p.verdict, backend=backend)]
-        frames += [frames[-1]] * (n - len(frames))  # a shorter take holds its last frame
-        columns.append(frames)
     pad = width - each * len(panels)
-    out = []
-    for i in range(n):
-        row = np.concatenate([c[i] for c in columns], axis=1)
-        if pad:
-            row = np.pad(row, ((0, 0), (0, pad), (0, 0)))
-        out.append(row)
-    return out
+    sources = [render_frames(p.gesture, p.humanoid, p.findings, layout=layout, quality=quality,
+                             verdict=p.verdict, backend=backend, view=view) for p in panels]
+    last: list[np.ndarray | None] = [None] * len(panels)
+    try:
+        for _ in range(max(p.gesture.n_frames for p in panels)):
+            for k, (p, src) in enumerate(zip(panels, sources, strict=True)):
+                frame = next(src, None)
+                if frame is not None:
+                    last[k] = _label(frame, p.label)
+                # a shorter take holds its last frame
+            row = np.concatenate(last, axis=1)
+            yield np.pad(row, ((0, 0), (0, pad), (0, 0))) if pad else row
+    finally:
+        for src in sources:
+            src.close()  # type: ignore[attr-defined]
+
+
+def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
+                        quality: RenderQuality, backend: str | None = None,
+                        view: ViewName = "front") -> list[np.ndarray]:
+    """Every combined frame at once (see :func:`iter_side_by_side_frames`)."""
+    return list(iter_side_by_side_frames(panels, size, quality, backend, view))
 
 
 def render_side_by_side(panels: Sequence[Panel], video: str | os.PathLike[str], *,
                         size: tuple[int, int], quality: RenderQuality,
-                        backend: str | None = None) -> int:
+                        backend: str | None = None, view: ViewName = "front") -> int:
     """Write the side-by-side mp4 (atomically); returns the number of frames."""
-    frames = side_by_side_frames(panels, size, quality, backend)
+    frames = iter_side_by_side_frames(panels, size, quality, backend, view)
     return write_mp4(video, frames, panels[0].gesture.framerate, quality=quality)

@@ -363,7 +363,7 @@ def test_a_clip_whose_performer_cannot_be_measured_is_that_takes_error(tmp_path,
     clip = tmp_path / "tiny.bvh"
     gesture_to_bvh(read_gst(WAVE).gesture, clip, default_skeleton(2))
 
-    def unmeasurable(path):
+    def unmeasurable(path, data=None):
         raise ProfileError(f"{path}: the measured performer is not a plausible body")
 
     monkeypatch.setattr(validation, "performer_humanoid", unmeasurable)

@@ -89,12 +89,18 @@ def test_torque_series_are_mj_inverse_torques(profile, humanoid):
               order=int(t["smoothing_order"]), contacts=False)
     m = humanoid.model
     d = mujoco.MjData(m)
+    # The playback keeps torques, not poses: the oracle plays the take itself.
+    from gesturelab.simulate.playback import joint_velocities
+
+    qpos = humanoid.qpos(g.joints, g.rotations)
+    qvel, qacc = joint_velocities(qpos, m.njnt, g.dt, float(t["smoothing_window_s"]),
+                                  int(t["smoothing_order"]))
     flags = m.opt.disableflags
     m.opt.disableflags = flags | int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     try:
         oracle = np.zeros((g.n_frames, m.nv))
         for i in range(g.n_frames):
-            d.qpos[:], d.qvel[:], d.qacc[:] = pb.qpos[i], pb.qvel[i], pb.qacc[i]
+            d.qpos[:], d.qvel[:], d.qacc[:] = qpos[i], qvel[i], qacc[i]
             mujoco.mj_inverse(m, d)
             oracle[i] = d.qfrc_inverse
     finally:

@@ -105,12 +105,15 @@ class BlendMap:
         return [c for c in self.cells if c.verdict == "fail" and c.recorded is None]
 
     def cell_of(self, finding: Finding) -> BlendCell | None:
-        """The blend where a ``blend`` finding is worst (its worst value is that blend's)."""
+        """The blend where a ``blend`` finding is worst (its worst value is that blend's).
+
+        Matched on the place and the worst value: the finding's frames are
+        those of the take it is reported on (mapped through the time
+        alignment), not the blend's.
+        """
         for c in self.cells:
             for f in c.findings:
-                if (f.where == finding.where and f.value == finding.value
-                        and f.first_frame == finding.first_frame
-                        and f.last_frame == finding.last_frame):
+                if f.where == finding.where and f.value == finding.value:
                     return c
         return None
 

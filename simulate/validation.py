@@ -37,6 +37,7 @@ from .checks.registry import (
     run_take_checks,
     take_checks,
 )
+from .executor import TasksInterrupted
 from .findings import Finding
 from .library import discover
 from .readers import read_take, reader_for
@@ -103,16 +104,18 @@ def unmodelled_notes(g: Gesture, humanoid: Humanoid) -> list[str]:
             f"(LOA {humanoid.skeleton.loa}{'; LOA 3-4 joints' if beyond else ''}): not checked"]
 
 
-def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
+def read_take_report(path: str, *, order: QuaternionOrder = "wxyz", data: bytes | None = None
                      ) -> tuple[TakeReport, Gesture | None]:
     """Read ``path`` (any registered format) into a report with no findings yet.
+
+    ``data``, when given, is the file's content, read elsewhere (:mod:`.readers`).
 
     Returns:
         The report and the take; when the file cannot be read, a report with
         its ``error`` (and ``error_line``) and None.
     """
     try:
-        t = read_take(path, order)
+        t = read_take(path, order, data)
     except GestureLabError as e:
         return TakeReport(path=path, error=str(e), error_line=getattr(e, "line", None)), None
     g = t.gesture
@@ -121,8 +124,8 @@ def read_take_report(path: str, *, order: QuaternionOrder = "wxyz"
                       joints=g.joints, notes=t.notes, frame_lines=t.frame_lines), g
 
 
-def checking_humanoid(path: str, profile: Profile, avatar: str | None = None
-                      ) -> tuple[Humanoid, tuple[str, ...]]:
+def checking_humanoid(path: str, profile: Profile, avatar: str | None = None, *,
+                      data: bytes | None = None) -> tuple[Humanoid, tuple[str, ...]]:
     """The body a take is checked (and shown) on, and a note saying which when it matters.
 
     An ``avatar`` body profile when given; for a take whose file says the body
@@ -133,13 +136,13 @@ def checking_humanoid(path: str, profile: Profile, avatar: str | None = None
         GestureLabError: the body cannot be measured from the file.
     """
     if avatar is None and reader_for(path).recorded_body is not None:
-        h, note = performer_humanoid(path)
+        h, note = performer_humanoid(path, data)
         return h, (note,)
     return humanoid_for(profile, avatar), ()
 
 
 @functools.lru_cache(maxsize=16)
-def performer_humanoid(path: str) -> tuple[Humanoid, str]:
+def performer_humanoid(path: str, data: bytes | None = None) -> tuple[Humanoid, str]:
     """The humanoid of the person a clip recorded (its reader's ``recorded_body``).
 
     A real person's motion is checked on a body of their proportions (on the
@@ -149,7 +152,7 @@ def performer_humanoid(path: str) -> tuple[Humanoid, str]:
     measure = reader_for(path).recorded_body
     if measure is None:
         raise ValueError(f"{path}: its format does not say the body it was recorded on")
-    body = measure(path)
+    body = measure(path, data)
     h = build_humanoid(body.skeleton(), mass=body.mass, sex=body.sex)  # type: ignore[arg-type]
     arms = ", ".join(f"{k} {v:.3f} m" for k, v in sorted(body.segments.items()))
     return h, (f"checked on the performer's measured body: stature {body.stature:.2f} m, {arms} "
@@ -193,12 +196,14 @@ class TakeTask:
         profile: the settings as plain dicts (:meth:`Profile.to_dict`).
         sources: the files those settings came from.
         options: the run's options.
+        data: the file's bytes, sent by the driver (None: the worker reads ``path``).
     """
 
     path: str
     profile: dict[str, dict[str, Any]]
     sources: tuple[str, ...]
     options: ValidationOptions
+    data: bytes | None = None
 
 
 def check_take(task: TakeTask) -> tuple[TakeReport, Gesture | None]:
@@ -214,11 +219,11 @@ def check_take(task: TakeTask) -> tuple[TakeReport, Gesture | None]:
     """
     profile = Profile.from_dict(task.profile, task.sources)
     opts = task.options
-    report, g = read_take_report(task.path, order=opts.order)
+    report, g = read_take_report(task.path, order=opts.order, data=task.data)
     if g is None:
         return replace(report, profile_sources=profile.sources), None
     try:
-        humanoid, notes = checking_humanoid(task.path, profile, opts.avatar)
+        humanoid, notes = checking_humanoid(task.path, profile, opts.avatar, data=task.data)
         performer = None
         if opts.performer is not None or opts.avatar is not None:
             performer = humanoid_for(profile, opts.performer)
@@ -240,7 +245,8 @@ def check_take(task: TakeTask) -> tuple[TakeReport, Gesture | None]:
 
 
 #: How a run maps :func:`check_take` over its tasks: ``map_tasks(fn, tasks) -> results``
-#: in the order of the tasks (serial by default; a process pool or Ray for more cores).
+#: in the order of the tasks (serial by default; :mod:`.task_map`: a process pool or Ray).
+#: Ctrl-C may end it with :class:`.executor.TasksInterrupted` carrying every task's result.
 TaskMap = Callable[[Callable[[TakeTask], tuple[TakeReport, Gesture | None]], Sequence[TakeTask]],
                    Iterable[tuple[TakeReport, Gesture | None]]]
 
@@ -260,17 +266,21 @@ class Validation:
         gestures: the takes read, parallel to ``reports`` (None when unreadable).
         profiles: the settings each take was checked with, by path.
         problems: (path, what is wrong) for paths that gave no take file.
+        interrupted: Ctrl-C stopped the run (the takes not checked say so; no
+            gesture-level checks ran).
     """
 
     reports: tuple[TakeReport, ...]
     gestures: tuple[Gesture | None, ...]
     profiles: dict[str, Profile] = field(default_factory=dict)
     problems: tuple[tuple[str, str], ...] = ()
+    interrupted: bool = False
 
     @property
     def exit_code(self) -> int:
-        """2 when a path or a take could not be read, else 1 when a take fails, else 0."""
-        if self.problems:
+        """2 when a path or a take could not be read (or the run was interrupted), else 1
+        when a take fails, else 0."""
+        if self.problems or self.interrupted:
             return EXIT_BAD_INPUT
         return exit_code(self.reports)
 
@@ -309,23 +319,89 @@ def validate_paths(paths: Sequence[str | os.PathLike[str]],
             by_root[root] = profile_for(root, options.profile)
         prof = by_path[f] = by_root[root]
         tasks.append(TakeTask(f, prof.to_dict(), prof.sources, options))
-    results = list(map_tasks(check_take, tasks))
+    try:
+        results, interrupted = list(map_tasks(check_take, tasks)), False
+    except TasksInterrupted as stop:
+        results, interrupted = list(stop.results), True
     reports = [r for r, _ in results]
     gestures = [g for _, g in results]
-    if options.gesture_checks:
-        reports = with_gesture_findings(reports, gestures, found.roots, by_root, options)
-    return Validation(tuple(reports), tuple(gestures), by_path, found.problems)
+    if options.gesture_checks and not interrupted:
+        try:
+            reports = with_gesture_findings(reports, gestures, found.roots, by_root, options,
+                                            map_tasks=map_tasks)
+        except TasksInterrupted:
+            interrupted = True  # the takes' own verdicts stand; no gesture's is complete
+    # What a directory holds but cannot be read is an unreadable take, in every report.
+    reports = list(reports) + [TakeReport(path=path, error=f"{path}: {why}")
+                               for path, why in found.unreadable]
+    gestures = list(gestures) + [None] * len(found.unreadable)
+    return Validation(tuple(reports), tuple(gestures), by_path, found.problems, interrupted)
+
+
+@dataclass(frozen=True)
+class GestureTask:
+    """One gesture's takes, checked together: everything a worker process needs (picklable).
+
+    Attributes:
+        name: the gesture's name.
+        paths: its takes' files, in the library's order.
+        takes: the takes, parallel to ``paths``.
+        take_findings: each take's own findings, parallel to ``paths``.
+        profile: the settings as plain dicts; ``sources`` the files they came from.
+        avatar: the body profile blends are checked on (None: the settings' ``[avatar]``).
+        blend_grid: sample points per parameter of blend-space validation (0: off).
+    """
+
+    name: str
+    paths: tuple[str, ...]
+    takes: tuple[Gesture, ...]
+    take_findings: tuple[tuple[Finding, ...], ...]
+    profile: dict[str, dict[str, Any]]
+    sources: tuple[str, ...]
+    avatar: str | None
+    blend_grid: int
+
+
+def gesture_error(task: GestureTask, why: str) -> dict[str, list[Finding]]:
+    """The result of a gesture that could not be checked: an error on its first take."""
+    return {task.paths[0]: [Finding(
+        check="consistency", severity="error", where=task.name, first_frame=0, last_frame=0,
+        value=0.0, limit=0.0, unit="",
+        message=f"gesture {task.name!r} could not be checked as a whole: {why}")]}
+
+
+def check_gesture_task(task: GestureTask) -> dict[str, list[Finding]]:
+    """Run the gesture-level checks on one gesture; path -> findings (worst first).
+
+    Never raises for the gesture's own problems: a failure inside a check is an
+    error finding on its first take (``GESTURELAB_DEBUG=1`` raises it instead).
+    """
+    profile = Profile.from_dict(task.profile, task.sources)
+    try:
+        ctx = GestureContext(task.name, task.paths, task.takes, profile,
+                             humanoid_for(profile, task.avatar), blend_grid=task.blend_grid,
+                             take_findings=dict(zip(task.paths, task.take_findings,
+                                                    strict=True)))
+        return run_gesture_checks(ctx)
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as e:  # noqa: BLE001 - one gesture's failure is that gesture's error
+        if os.environ.get("GESTURELAB_DEBUG"):
+            raise
+        return gesture_error(task, f"{type(e).__name__}: {e}")
 
 
 def with_gesture_findings(reports: Sequence[TakeReport], gestures: Sequence[Gesture | None],
                           roots: Sequence[str], profiles: dict[str, Profile],
-                          options: ValidationOptions) -> list[TakeReport]:
+                          options: ValidationOptions, *,
+                          map_tasks: Callable = serial_map) -> list[TakeReport]:
     """Reports with the gesture-level findings (``consistency``, ``blend``) added.
 
     Takes are grouped by library root (each root has its own settings); within a
     root, takes sharing a name are one gesture. Gestures of one take give nothing.
+    Each gesture is one :class:`GestureTask`, run with ``map_tasks`` (as the takes).
     """
-    extra: dict[str, list[Finding]] = {}
+    tasks: list[GestureTask] = []
     by_root: dict[str, list[int]] = {}
     for i, root in enumerate(roots):
         by_root.setdefault(root, []).append(i)
@@ -338,15 +414,21 @@ def with_gesture_findings(reports: Sequence[TakeReport], gestures: Sequence[Gest
         profile = profiles[root]
         grid = (int(profile["blend"]["grid_points"]) if options.blend_grid is None
                 else int(options.blend_grid))
-        humanoid = humanoid_for(profile, options.avatar)
         findings = {reports[i].path: reports[i].findings for i in idx}
+        settings = profile.to_dict()
         for name, members in group_by_gesture(taken).items():  # type: ignore[arg-type]
             if len(members) < 2:
                 continue
-            ctx = GestureContext(name, [p for p, _ in members], [g for _, g in members],
-                                 profile, humanoid, blend_grid=grid, take_findings=findings)
-            for path, fs in run_gesture_checks(ctx).items():
-                extra.setdefault(path, []).extend(fs)
+            paths = tuple(p for p, _ in members)
+            tasks.append(GestureTask(name, paths, tuple(g for _, g in members),
+                                     tuple(tuple(findings[p]) for p in paths), settings,
+                                     profile.sources, options.avatar, grid))
+    if not tasks:
+        return list(reports)
+    extra: dict[str, list[Finding]] = {}
+    for found in map_tasks(check_gesture_task, tasks):
+        for path, fs in found.items():
+            extra.setdefault(path, []).extend(fs)
     out = []
     for r in reports:
         more = extra.get(r.path)
@@ -394,7 +476,8 @@ def validate_take(path: str, profile: Profile, *, order: QuaternionOrder = "wxyz
     return check_take(TakeTask(path, profile.to_dict(), profile.sources, opts))
 
 
-__all__ = ["TAKE_CHECKS", "TakeTask", "Validation", "ValidationOptions", "check_gesture",
-           "check_take", "checking_humanoid", "humanoid_for", "performer_humanoid",
-           "read_take_report", "serial_map", "unmodelled_notes", "validate_file", "validate_gesture",
+__all__ = ["TAKE_CHECKS", "GestureTask", "TakeTask", "Validation", "ValidationOptions",
+           "check_gesture", "check_gesture_task", "check_take", "checking_humanoid",
+           "gesture_error", "humanoid_for", "performer_humanoid", "read_take_report",
+           "serial_map", "unmodelled_notes", "validate_file", "validate_gesture",
            "validate_paths", "validate_take", "with_gesture_findings"]

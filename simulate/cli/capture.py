@@ -60,8 +60,8 @@ def _processing_flags(p: argparse.ArgumentParser, *, from_log: bool) -> None:
 
 
 def add_capture_arguments(cap: argparse.ArgumentParser) -> None:
-    """Add ``record``, ``process`` and ``emulate`` to the ``capture`` parser ``cap``."""
-    sub = cap.add_subparsers(dest="capture_command", metavar="record|process|emulate",
+    """Add ``record``, ``process``, ``emulate`` and ``session`` to the ``capture`` parser."""
+    sub = cap.add_subparsers(dest="capture_command", metavar="record|process|emulate|session",
                              parser_class=type(cap))
     sub.required = True
     rec = sub.add_parser("record", help="calibrate, record a take, write it",
@@ -88,10 +88,20 @@ def add_capture_arguments(cap: argparse.ArgumentParser) -> None:
     emu = sub.add_parser("emulate", help="a Flock of Birds emulator on a pseudo-terminal",
                          description="Perform a take as a Flock of Birds on a pseudo-terminal; "
                          "`capture record --port` records from it.")
-    emu.add_argument("--take", required=True, help="the .gst take to perform")
+    emu.add_argument("--take", required=True, action="append",
+                     help="the .gst take to perform; repeated, a scripted performer: each "
+                     "recording performs the next take (the last one repeats)")
     emu.add_argument("--birds", type=whole_number(1, 14, "a number of birds"),
                      help="birds in the flock (default: one per segment the take needs, plus "
                      "the torso)")
+    from .session import add_session_arguments
+
+    add_session_arguments(sub.add_parser(
+        "session", help="record a gesture's variations, each take judged before the next",
+        description="Record a gesture's variations (the --grid corners and --point extras); "
+        "each take is judged before the next one (validated on the performer and the avatar, "
+        "consistency with the takes kept, sensor slip): keep, or retake with the reason. "
+        "Running it again on the same folder resumes."))
 
 
 def _err(msg: str) -> None:
@@ -180,12 +190,18 @@ def _emulate(args: argparse.Namespace) -> int:
     from gesturelab.capture.performance import Performance
     from gesturelab.capture.ptyserver import EmulatorServer
 
-    take = read_gst(args.take).gesture
-    layout = layout_for_take(take.joints, birds=args.birds)
-    server = EmulatorServer(FlockEmulator(Performance(take, layout)))
+    takes = [read_gst(t).gesture for t in args.take]
+    layout = layout_for_take(takes[0].joints, birds=args.birds)
+    for path, take in zip(args.take[1:], takes[1:], strict=True):
+        if layout_for_take(take.joints, birds=args.birds).names != layout.names:
+            raise ValueError(f"{path}: expected the sensors of {args.take[0]} "
+                             f"({','.join(layout.names)}), found joints {', '.join(take.joints)}")
+    server = EmulatorServer(FlockEmulator([Performance(take, layout) for take in takes]))
     port = server.start()
     try:
-        print(f"Flock of Birds emulator on {port} performing {args.take}", flush=True)
+        shown = ", then ".join(args.take) + (" (one per recording; the last repeats)"
+                                             if len(takes) > 1 else "")
+        print(f"Flock of Birds emulator on {port} performing {shown}", flush=True)
         print(f"  --port {port} --sensors {','.join(layout.names)}", flush=True)
         print("  (1 s default pose to calibrate, then the take; Ctrl-C to stop)", flush=True)
         while server.error is None and not server.disconnected.is_set():
@@ -203,8 +219,10 @@ def _emulate(args: argparse.Namespace) -> int:
 @guarded(_PROG)
 def run_capture(args: argparse.Namespace) -> int:
     """Run a parsed ``capture`` command; returns 0, 1 or 2 (see the module docstring)."""
-    command = {"record": _record, "process": _process, "emulate": _emulate}[
-        args.capture_command]
+    from .session import run_session
+
+    command = {"record": _record, "process": _process, "emulate": _emulate,
+               "session": run_session}[args.capture_command]
     try:
         return command(args)
     except ModuleNotFoundError as e:

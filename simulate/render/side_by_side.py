@@ -11,7 +11,7 @@ and what retargeting gives back.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -72,10 +72,13 @@ def side_by_side_paths(out_dir: str | os.PathLike[str],
     return [output_path(out_dir, f"{stem}_side_by_side", ".mp4") for stem in output_stems(takes)]
 
 
-def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
-                        quality: RenderQuality, backend: str | None = None,
-                        view: ViewName = "front") -> list[np.ndarray]:
-    """The combined frames, (height, width, 3) uint8 each, one per take frame.
+def iter_side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
+                             quality: RenderQuality, backend: str | None = None,
+                             view: ViewName = "front") -> Iterator[np.ndarray]:
+    """The combined frames, (height, width, 3) uint8 each, one per take frame, as rendered.
+
+    The panels are rendered in step, frame by frame, so an encoder can take each
+    frame while the next is drawn and a long take is never all in memory.
 
     Args:
         panels: what each panel shows, left to right.
@@ -89,27 +92,34 @@ def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
     width, height = size
     each = (width // len(panels)) // 2 * 2
     layout = layout_for(each, height)
-    n = max(p.gesture.n_frames for p in panels)
-    columns = []
-    for p in panels:
-        frames = [_label(f, p.label) for f in render_frames(
-            p.gesture, p.humanoid, p.findings, layout=layout, quality=quality,
-            verdict=p.verdict, backend=backend, view=view)]
-        frames += [frames[-1]] * (n - len(frames))  # a shorter take holds its last frame
-        columns.append(frames)
     pad = width - each * len(panels)
-    out = []
-    for i in range(n):
-        row = np.concatenate([c[i] for c in columns], axis=1)
-        if pad:
-            row = np.pad(row, ((0, 0), (0, pad), (0, 0)))
-        out.append(row)
-    return out
+    sources = [render_frames(p.gesture, p.humanoid, p.findings, layout=layout, quality=quality,
+                             verdict=p.verdict, backend=backend, view=view) for p in panels]
+    last: list[np.ndarray | None] = [None] * len(panels)
+    try:
+        for _ in range(max(p.gesture.n_frames for p in panels)):
+            for k, (p, src) in enumerate(zip(panels, sources, strict=True)):
+                frame = next(src, None)
+                if frame is not None:
+                    last[k] = _label(frame, p.label)
+                # a shorter take holds its last frame
+            row = np.concatenate(last, axis=1)
+            yield np.pad(row, ((0, 0), (0, pad), (0, 0))) if pad else row
+    finally:
+        for src in sources:
+            src.close()  # type: ignore[attr-defined]
+
+
+def side_by_side_frames(panels: Sequence[Panel], size: tuple[int, int],
+                        quality: RenderQuality, backend: str | None = None,
+                        view: ViewName = "front") -> list[np.ndarray]:
+    """Every combined frame at once (see :func:`iter_side_by_side_frames`)."""
+    return list(iter_side_by_side_frames(panels, size, quality, backend, view))
 
 
 def render_side_by_side(panels: Sequence[Panel], video: str | os.PathLike[str], *,
                         size: tuple[int, int], quality: RenderQuality,
                         backend: str | None = None, view: ViewName = "front") -> int:
     """Write the side-by-side mp4 (atomically); returns the number of frames."""
-    frames = side_by_side_frames(panels, size, quality, backend, view)
+    frames = iter_side_by_side_frames(panels, size, quality, backend, view)
     return write_mp4(video, frames, panels[0].gesture.framerate, quality=quality)

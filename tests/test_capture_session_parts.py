@@ -266,3 +266,34 @@ def test_verdicts_name_the_take_that_disagrees():
     assert v.advice == "keep", v.line()
     assert any(f["check"] == "consistency" and f["message"].startswith("odd.gst: r_shoulder")
                and "a take kept earlier" in f["message"] for f in v.findings), v.findings
+
+
+def test_a_complete_raw_log_never_judged_is_judged_on_resume_not_recorded_again(tmp_path):
+    cal = 0.4
+    layout = parse_sensor_list(SENSORS)
+    folder = SessionFolder.at(tmp_path / "b_25")
+    plan = SessionPlan(folder, plan_variations([("size", (0.0, 1.0))]), layout, 3.5,
+                       ProcessSettings(calibrate_seconds=cal))
+    script = [performance(good_take(1, 0), cal), performance(good_take(1, 0), cal),
+              performance(good_take(1, 1), cal)]
+    out = io.StringIO()
+    with EmulatorServer(FlockEmulator(script, autoconfig_busy_s=0.02)) as server, \
+            FlockStudio(server.port, layout, FlockSetup(formats_for(4)), calibrate_seconds=cal,
+                        timing=FAST_TIMING) as studio:
+        # A session that recorded take 1 in full and died while judging it.
+        folder.raw_dir.mkdir(parents=True)
+        raw = folder.raw_dir / "001_small.raw"
+        assert studio.record(raw, {"name": "b_25", "parameters": {"size": 0.0},
+                                   "session": "take", "take": 1}, 3.5).complete
+        before = raw.read_bytes()
+        summary = run_session(plan, studio, lambda t, f, k: Verdict("keep"),
+                              prompter=Prompter(out, assume_default=True))
+    text = out.getvalue()
+    assert "raw/001_small.raw: recorded but never judged" in text
+    assert "complete: it is judged after the calibration" in text
+    assert "judging raw/001_small.raw (size=0, small)" in text
+    assert not summary.missing and [p.name for p in summary.kept] == ["small.gst", "big.gst"]
+    # Only the calibration and the missing variation were recorded; the log is untouched.
+    assert sorted(p.name for p in folder.raw_dir.glob("*.raw")) == [
+        "001_small.raw", "002_calibration.raw", "003_big.raw"]
+    assert raw.read_bytes() == before

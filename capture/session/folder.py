@@ -6,8 +6,8 @@ side-by-side video per judged take) and ``session.jsonl`` (the session log).
 The state is read from the folder itself, so a session resumes after
 anything: the takes present are done, whatever wrote them; a raw log
 without a decision in the log was being recorded or judged when the session
-stopped; a take the log says was kept but is missing is restored from its
-raw log.
+stopped (a complete one is judged when the session resumes); a take the log
+says was kept but is missing is restored from its raw log.
 """
 
 from __future__ import annotations

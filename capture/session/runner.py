@@ -31,6 +31,7 @@ from gesturelab.model.gst import write_gst
 
 from ..calibration import STILLNESS_LIMIT_DEG, Calibration
 from ..pipeline import CaptureResult, ProcessSettings, process_raw
+from ..rawlog import read_raw_log
 from ..sensors import SensorLayout
 from .drift import slip_findings
 from .folder import SessionFolder, SessionState, scan_folder
@@ -170,8 +171,11 @@ class _Session:
         for _, why in state.unreadable:
             ui.say(f"  unreadable, left alone: {why}")
         for raw in state.unjudged:
+            then = ("complete: it is judged after the calibration"
+                    if self._recorded_variation(raw, state.missing) is not None
+                    else "kept, its variation is recorded again")
             ui.say(f"  {f.relative(raw)}: recorded but never judged (the session stopped "
-                   f"during it); kept, its variation is recorded again")
+                   f"during it); {then}")
         for raw, target, v in state.restore:
             result = process_raw(raw, self.plan.layout, self._settings(v))
             write_gst(result.gesture, target, comments=[f"recorded by gesturelab capture session; "
@@ -240,14 +244,24 @@ class _Session:
         out = self.studio.record(raw, {"name": f.gesture, "parameters": v.values,
                                        "session": "take", "take": n}, self.plan.seconds)
         t_end = time.perf_counter()
-        base = {"take": n, "raw": f.relative(raw), "parameters": v.values,
-                "variation": v.nickname}
         if not out.complete:
-            self.log.append("take", **base, decision=None, ended=out.reason, error=out.error)
+            self.log.append("take", **self._entry(n, raw, v), decision=None, ended=out.reason,
+                            error=out.error)
             ui.say(f"take {n} ended early: {out.error} after {out.seconds:.1f} s; raw log kept "
                    f"in {f.relative(raw)}")
             self.retakes.append(raw)
             return out.reason if out.reason in ("interrupted", "disconnect") else "retake"
+        return self.judge_and_decide(n, raw, v, kept, t_end)
+
+    def _entry(self, n: int, raw: Path, v: Variation) -> dict[str, Any]:
+        return {"take": n, "raw": self.folder.relative(raw), "parameters": v.values,
+                "variation": v.nickname}
+
+    def judge_and_decide(self, n: int, raw: Path, v: Variation,
+                         kept: list[tuple[Path, Gesture]], t_end: float) -> str:
+        """Process, judge and decide take ``n`` recorded in ``raw``: 'keep', 'retake' or 'quit'."""
+        ui, f = self.ui, self.folder
+        base = self._entry(n, raw, v)
         try:
             result = process_raw(raw, self.plan.layout, self._settings(v))
         except GestureLabError as e:
@@ -307,6 +321,17 @@ class _Session:
         self.retakes.append(raw)
         return "quit" if key == "q" else "retake"
 
+    def _recorded_variation(self, raw: Path, queue: Sequence[Variation]) -> Variation | None:
+        """The missing variation a complete, never judged raw log recorded, else None."""
+        try:
+            log = read_raw_log(raw)
+        except GestureLabError:
+            return None
+        if log.end_reason != "done" or log.header.get("session") != "take":
+            return None
+        recorded = log.header.get("parameters") or {}
+        return next((v for v in queue if v.matches(recorded)), None)
+
     def report_previews(self) -> None:
         for job, _ in self.jobs:
             if job.path in self.reported:
@@ -332,8 +357,20 @@ class _Session:
         kept: list[tuple[Path, Gesture]] = list(state.kept)
         queue = list(state.missing)
         if queue and not self.calibrate():
-            queue_left = tuple(queue)
-            return self._finish(queue_left, kept)
+            return self._finish(tuple(queue), kept)
+        for raw in state.unjudged:
+            v = self._recorded_variation(raw, queue)
+            if v is None:
+                continue
+            self.ui.say(f"judging {self.folder.relative(raw)} ({v.label}, {v.nickname}): "
+                        f"recorded in full before the session stopped")
+            number = int(raw.name.split("_", 1)[0])
+            what = self.judge_and_decide(number, raw, v, kept, time.perf_counter())
+            if what == "keep":
+                queue.remove(v)
+            elif what == "quit":
+                self.stopped = "quit"
+                return self._finish(tuple(queue), kept)
         while queue:
             v = queue[0]
             key = self.ui.ask(f"next: {v.label}, {v.nickname}",

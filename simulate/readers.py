@@ -6,8 +6,11 @@ body it was recorded on (the performer measured from the clip's skeleton).
 A file named on the command line whose ending no reader claims is read as
 ``.gst``; inside directories only the registered endings count.
 
-A new format is one module with a function ``read(path, order) -> TakeRead``
-and one :func:`register_reader` call at the bottom of this file.
+A new format is one module with a function ``read(path, order, data) ->
+TakeRead`` and one :func:`register_reader` call at the bottom of this file.
+``data`` is the file's content when it was read elsewhere (the driver of a
+``--ray`` run sends each take's bytes, so workers need no shared filesystem),
+else None: read ``path``, which always names the file in messages.
 """
 
 from __future__ import annotations
@@ -43,17 +46,18 @@ class Reader:
     Attributes:
         suffix: the file ending, lower case with its dot (``.gst``).
         description: what such a file is, for help texts.
-        read: ``read(path, order) -> TakeRead``; raises a ``GestureLabError``
+        read: ``read(path, order, data) -> TakeRead`` (``data``: the file's
+            bytes, or None to read ``path``); raises a ``GestureLabError``
             (with the file and line) when the file cannot be read.
-        recorded_body: ``recorded_body(path) -> BodyProfile``: the body the take
+        recorded_body: ``recorded_body(path, data) -> BodyProfile``: the body the take
             was recorded on, when the file itself says (a BVH skeleton); None
             when the format does not.
     """
 
     suffix: str
     description: str
-    read: Callable[[str, QuaternionOrder], TakeRead]
-    recorded_body: Callable[[str], BodyProfile] | None = None
+    read: Callable[[str, QuaternionOrder, bytes | None], TakeRead]
+    recorded_body: Callable[[str, bytes | None], BodyProfile] | None = None
 
 
 _READERS: dict[str, Reader] = {}
@@ -80,23 +84,25 @@ def reader_for(path: str | os.PathLike[str]) -> Reader:
     return _READERS.get(suffix, _READERS[".gst"])
 
 
-def read_take(path: str | os.PathLike[str], order: QuaternionOrder = "wxyz") -> TakeRead:
+def read_take(path: str | os.PathLike[str], order: QuaternionOrder = "wxyz",
+              data: bytes | None = None) -> TakeRead:
     """Read any take file with the reader of its ending.
 
     Args:
         order: the quaternion order of ``.gst`` files (``xyzw`` for ``--xyzw``).
+        data: the file's bytes, when read elsewhere (default: read ``path``).
 
     Raises:
         GestureLabError: the file cannot be read (the message names file and line).
     """
     p = os.fspath(path)
-    return reader_for(p).read(p, order)
+    return reader_for(p).read(p, order, data)
 
 
-def _read_gst(path: str, order: QuaternionOrder) -> TakeRead:
-    from gesturelab.model.gst import read_gst
+def _read_gst(path: str, order: QuaternionOrder, data: bytes | None = None) -> TakeRead:
+    from gesturelab.model.gst import parse_gst, read_gst
 
-    gf = read_gst(path, order=order)
+    gf = read_gst(path, order=order) if data is None else parse_gst(data, path, order=order)
     notes = list(gf.warnings)
     if gf.normalized:
         notes.append(f"{gf.normalized} quaternion{'s' if gf.normalized != 1 else ''} "
@@ -104,22 +110,23 @@ def _read_gst(path: str, order: QuaternionOrder) -> TakeRead:
     return TakeRead(gf.gesture, tuple(notes), tuple(int(x) for x in gf.frame_lines))
 
 
-def _read_bvh(path: str, order: QuaternionOrder) -> TakeRead:
-    from gesturelab.capture.bvh import bvh_to_gesture
+def _read_bvh(path: str, order: QuaternionOrder, data: bytes | None = None) -> TakeRead:
+    from gesturelab.capture.bvh import bvh_to_gesture, convert_clip, parse_bvh
 
-    return TakeRead(bvh_to_gesture(path), ("imported from BVH (arms, 50 Hz)",))
+    g = bvh_to_gesture(path) if data is None else convert_clip(parse_bvh(data, path)).gesture
+    return TakeRead(g, ("imported from BVH (arms, 50 Hz)",))
 
 
-def _bvh_body(path: str) -> BodyProfile:
+def _bvh_body(path: str, data: bytes | None = None) -> BodyProfile:
     """The performer of a clip: their stature and arm lengths, measured from its skeleton.
 
     Only what a BVH rig measures reliably is kept: the stature and the upper
     arm and forearm lengths; rigs put their shoulder joints well inside the
     anatomical ones, so the shoulder breadth stays the default body's.
     """
-    from gesturelab.capture.bvh import clip_body_profile
+    from gesturelab.capture.bvh import clip_body_profile, parse_bvh
 
-    measured = clip_body_profile(path)
+    measured = clip_body_profile(path if data is None else parse_bvh(data, path))
     keep = {k: v for k, v in measured.segments.items()
             if k[2:] in ("upperarm", "forearm") and k[:2] in ("l_", "r_")}
     return BodyProfile(measured.stature, measured.mass, measured.sex, keep, path)

@@ -40,6 +40,8 @@ _COMMANDS: dict[str, tuple[str, str, str]] = {
         "retarget:add_retarget_arguments", "retarget:run_retarget"),
     "render": ("render takes to mp4 previews with their findings",
         "render:add_render_arguments", "render:run_render"),
+    "report": ("validate takes and write a review site (DIR/index.html): verdicts, videos, "
+               "plots", "report:add_report_arguments", "report:run_report"),
     "blend": ("make a new take anywhere in a gesture's parameter space by interpolating its takes",
         "blend:add_blend_arguments", "blend:run_blend"),
     "convert": ("convert BVH motion capture to a .gst take, or a take to BVH (by the file "

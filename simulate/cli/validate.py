@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
+from ..escapes import printable
 from ..io import write_text_atomic
 from ..library import discover
 from ..report import EXIT_BAD_INPUT, format_severity_notes, format_summary, format_take
@@ -18,12 +18,13 @@ from .arguments import (
     quaternion_order,
     whole_number,
 )
+from .backend import add_ray_argument, task_map_for
 from .errors import guarded
 from .outputs import refuse_overwrite, refuse_render_over_inputs, run_inputs
 
 
-def add_validate_arguments(p: argparse.ArgumentParser) -> None:
-    """The flags of ``validate``."""
+def add_validate_arguments(p: argparse.ArgumentParser, *, report: bool = True) -> None:
+    """The flags of ``validate`` (``report=False``: without ``--report``, for ``report``)."""
     p.add_argument("paths", nargs="+", metavar="PATH",
                    help=".gst takes, .bvh clips, or directories (searched recursively for both)")
     add_xyzw(p)
@@ -39,6 +40,7 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--jobs", type=whole_number(1, MAX_JOBS, "a number of jobs"), default=1,
                    metavar="N", help=f"validate in N parallel processes (default 1, at most "
                    f"{MAX_JOBS})")
+    add_ray_argument(p)
     p.add_argument("--blend-grid", type=blend_grid, default=None, metavar="N",
                    help="for gestures of several takes: check blends at N points per parameter "
                    f"(default: the settings' [blend] grid_points, 5; 0 turns it off; at most "
@@ -46,6 +48,10 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--render", nargs="?", const="renders", default=None, metavar="DIR",
                    help="also write an mp4 preview and a contact sheet per take into DIR "
                    "(default renders/)")
+    if report:
+        from .report import add_report_argument
+
+        add_report_argument(p)
     from .render import add_render_arguments
 
     add_render_arguments(p, paths=False)
@@ -62,18 +68,6 @@ def add_info_arguments(p: argparse.ArgumentParser) -> None:
     add_xyzw(p)
 
 
-def _process_pool_map(jobs: int):
-    """A :data:`~.validation.TaskMap` over ``jobs`` local processes (order kept)."""
-    def run(fn, tasks):
-        if jobs <= 1 or len(tasks) < 2:
-            return [fn(t) for t in tasks]
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=min(jobs, len(tasks), os.cpu_count() or 1)) as ex:
-            return list(ex.map(fn, tasks))
-    return run
-
-
 def validation_options(args: argparse.Namespace) -> ValidationOptions:
     """The validation options the flags of a command say."""
     return ValidationOptions(order=quaternion_order(args),
@@ -88,13 +82,13 @@ def run_info(args: argparse.Namespace) -> int:
     """Describe each take; 0 when every file reads, 2 otherwise."""
     found = discover(args.paths)
     order = quaternion_order(args)
-    for path, why in found.problems:
-        print(f"gesturelab: {path}: {why}", file=sys.stderr)
-    bad = bool(found.problems)
+    for path, why in found.problems + found.unreadable:
+        print(f"gesturelab: {printable(path)}: {why}", file=sys.stderr)
+    bad = bool(found.problems or found.unreadable)
     for f in found.files:
         r, _ = read_take_report(f, order=order)
         if r.error is not None:
-            print(f"gesturelab: {r.error}", file=sys.stderr)
+            print(f"gesturelab: {printable(r.error)}", file=sys.stderr)
             bad = True
             continue
         print(format_take(r).replace("PASS ", "", 1))
@@ -111,10 +105,16 @@ def run_validate(args: argparse.Namespace) -> int:
     inputs = run_inputs(args.paths, also=[args.profile, args.performer, args.avatar])
     refuse_overwrite({"--json": args.json, "--junit": args.junit}, inputs)
     refuse_render_over_inputs("--render", args.render, inputs)
-    run = validate_paths(args.paths, validation_options(args),
-                         map_tasks=_process_pool_map(args.jobs))
+    if getattr(args, "report", None) is not None:
+        from .report import refuse_review_over_inputs
+
+        refuse_review_over_inputs(args.report, inputs)
+    run = validate_paths(args.paths, validation_options(args), map_tasks=task_map_for(args))
     for path, why in run.problems:
-        print(f"gesturelab: {path}: {why}", file=sys.stderr)
+        print(f"gesturelab: {printable(path)}: {why}", file=sys.stderr)
+    if run.interrupted:
+        print("gesturelab: interrupted: the takes not checked are reported as such",
+              file=sys.stderr)
     reports = list(run.reports)
     if args.format == "github" or args.json or args.junit:
         from ..output import github_annotations, to_json, to_junit
@@ -127,15 +127,19 @@ def run_validate(args: argparse.Namespace) -> int:
     else:
         for r in reports:
             if r.error is not None:
-                print(f"gesturelab: {r.error}", file=sys.stderr)
+                print(f"gesturelab: {printable(r.error)}", file=sys.stderr)
             print(format_take(r), file=report_to)
         for line in format_severity_notes(reports):
             print(line, file=report_to)
         print(format_summary(reports), file=report_to)
-    if args.render is not None:
+    if args.render is not None and not run.interrupted:
         from .render import render_validated
 
         render_validated(list(zip(reports, run.gestures, strict=True)), args, run.profiles)
+    if getattr(args, "report", None) is not None:
+        from .report import write_review
+
+        write_review(args, reports, run.gestures, run.profiles)
     if args.json:
         text = to_json(reports, run.settings)
         if args.json == "-":

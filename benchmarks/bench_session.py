@@ -38,7 +38,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from gesturelab.capture import FAST_TIMING, EmulatorServer, FlockEmulator, FlockSetup  # noqa: E402
+from gesturelab.capture import EmulatorServer, FlockEmulator, FlockSetup  # noqa: E402
 from gesturelab.capture import ProcessSettings, formats_for, parse_sensor_list  # noqa: E402
 from gesturelab.capture.session.studio import FlockStudio  # noqa: E402
 from gesturelab.capture.session import (  # noqa: E402
@@ -53,7 +53,7 @@ from gesturelab.simulate.session_verdict import SessionBodies, judge_take  # noq
 from gesturelab.simulate.settings import default_profile  # noqa: E402
 from gesturelab.simulate.validation import body_humanoid  # noqa: E402
 
-from session_script import SENSORS, good_take, performance  # noqa: E402
+from session_script import SENSORS, TIMING, good_take, performance  # noqa: E402
 
 PERFORMER, AVATAR = "performer_female", "long_limbs"
 GESTURELAB = [sys.executable, "-c", "import sys; from gesturelab.simulate.cli import main; "
@@ -75,7 +75,7 @@ def session_once(tmp: Path) -> tuple[list[float], list[float]]:
     try:
         with EmulatorServer(FlockEmulator(script, autoconfig_busy_s=0.02)) as server, \
                 FlockStudio(server.port, layout, FlockSetup(formats_for(len(layout))),
-                            calibrate_seconds=cal, timing=FAST_TIMING) as studio:
+                            calibrate_seconds=cal, timing=TIMING) as studio:
             summary = run_session(
                 plan, studio, lambda t, f, k: judge_take(t, f, k, bodies, profile),
                 prompter=Prompter(io.StringIO(), assume_default=True), preview=worker.submit)

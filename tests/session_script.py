@@ -20,7 +20,9 @@ import importlib.util
 
 import numpy as np
 
-from gesturelab.capture import Performance, Slip, parse_sensor_list
+import dataclasses
+
+from gesturelab.capture import FAST_TIMING, Performance, Slip, parse_sensor_list
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import Gesture, make_gesture
 from gesturelab.model.gst import read_gst
@@ -28,6 +30,11 @@ from gesturelab.model.gst import read_gst
 from conftest import GESTURES, ROOT
 
 SENSORS = "torso,r_upperarm,r_forearm,r_hand"
+#: The emulator's short waits, with room for a machine shared with other work: the
+#: emulator ignores the line for its ``autoconfig_busy_s`` after AUTO-CONFIG, counted
+#: from when its thread gets to it, so the host waits well beyond that.
+TIMING = dataclasses.replace(FAST_TIMING, autoconfig_after_s=0.3, reply_timeout_s=2.0,
+                             watchdog_s=2.0)
 #: The sample library's takes by (speed, size).
 FILES = {(0, 0): "sweep_slow_small.gst", (0, 1): "sweep_slow_big.gst",
          (1, 0): "sweep_fast_small.gst", (1, 1): "sweep_fast_big.gst"}

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from gesturelab.capture import (
-    FAST_TIMING,
     EmulatorServer,
     Flock,
     FlockEmulator,
@@ -19,6 +18,8 @@ from gesturelab.capture import (
 from gesturelab.capture import protocol as p
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import make_gesture
+
+from session_script import TIMING
 
 CAL = 0.4
 LAYOUT = "torso,r_upperarm,r_forearm,r_hand"
@@ -38,7 +39,7 @@ def _record_twice(tmp_path, emu, *, sleep_between: bool):
     peaks = []
     with EmulatorServer(emu) as server:
         for i in range(2):
-            with Flock(server.port, timing=FAST_TIMING) as flock:
+            with Flock(server.port, timing=TIMING) as flock:
                 out = record_raw(flock, layout, tmp_path / f"take{i}.raw",
                                  setup=FlockSetup(formats_for(4)), seconds=1.2,
                                  calibrate_seconds=CAL)

@@ -103,7 +103,7 @@ def _verdicts(text: str) -> dict[int, str]:
 
 def test_session_advises_exactly_the_three_bad_takes_and_ends_complete(tmp_path):
     folder = tmp_path / "lib" / "b_25"
-    emu = FlockEmulator(scripted_performer(calibration_s=0.5), autoconfig_busy_s=0.5)
+    emu = FlockEmulator(scripted_performer(calibration_s=0.5), autoconfig_busy_s=0.1)
     with EmulatorServer(emu) as server:
         s = PtySession([str(folder), "--port", server.port, "--sensors", SENSORS,
                         "--grid", "speed=0,1", "--grid", "size=0,1",
@@ -162,7 +162,7 @@ def test_session_killed_mid_take_resumes_with_nothing_lost(tmp_path):
               performance(good_take(1, 1), cal), performance(good_take(1, 1), cal)]
     args = [str(folder), "--sensors", SENSORS, "--grid", "size=0,1", "--seconds", "3.5",
             "--calibrate-seconds", str(cal)]
-    emu = FlockEmulator(script, autoconfig_busy_s=0.5)
+    emu = FlockEmulator(script, autoconfig_busy_s=0.1)
     with EmulatorServer(emu) as server:
         s = PtySession(args + ["--port", server.port])
         s.read_until("next: size=0, small [Enter record")

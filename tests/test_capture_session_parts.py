@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from gesturelab.capture import (
-    FAST_TIMING,
     EmulatorServer,
     FlockEmulator,
     FlockSetup,
@@ -38,7 +37,7 @@ from gesturelab.capture.session.studio import FlockStudio
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gst import write_gst
 
-from session_script import SENSORS, good_take, performance
+from session_script import SENSORS, TIMING, good_take, performance
 
 
 def test_variations_are_every_combination_then_the_extra_points():
@@ -148,7 +147,7 @@ def test_calibrate_again_keep_anyway_and_quit(tmp_path):
     ui = Prompter(out, io.StringIO("c\n\nk\nq\n"))
     with EmulatorServer(FlockEmulator(script, autoconfig_busy_s=0.02)) as server, \
             FlockStudio(server.port, layout, FlockSetup(formats_for(4)), calibrate_seconds=cal,
-                        timing=FAST_TIMING) as studio:
+                        timing=TIMING) as studio:
         summary = run_session(plan, studio, judge, prompter=ui)
     text = out.getvalue()
     assert "retake: on the performer: r_elbow flexed 160 deg" in text
@@ -176,7 +175,7 @@ def test_a_sensor_moved_between_takes_is_found_against_the_session_calibration(t
     script = [performance(good_take(1, 0), cal), moved]
     results = []
     with EmulatorServer(FlockEmulator(script, autoconfig_busy_s=0.02)) as server, \
-            Flock(server.port, timing=FAST_TIMING) as flock:
+            Flock(server.port, timing=TIMING) as flock:
         for i in range(2):
             out = record_raw(flock, layout, tmp_path / f"{i}.raw", setup=FlockSetup(formats_for(4)),
                              seconds=3.5, calibrate_seconds=cal)
@@ -219,7 +218,7 @@ def test_a_pulled_cable_stops_the_session_with_the_raw_log_kept(tmp_path):
     emu = FlockEmulator(script, autoconfig_busy_s=0.02)
     with EmulatorServer(emu, [Fault("disconnect", at_s=1.5)]) as server, \
             FlockStudio(server.port, layout, FlockSetup(formats_for(4)), calibrate_seconds=cal,
-                        timing=FAST_TIMING) as studio:
+                        timing=TIMING) as studio:
         # The fault's clock restarts with every stream: the calibration's lasts 0.7 s, so
         # the cable comes out 1.5 s into the take after it.
         summary = run_session(plan, studio, lambda t, f, k: Verdict("keep"),
@@ -279,7 +278,7 @@ def test_a_complete_raw_log_never_judged_is_judged_on_resume_not_recorded_again(
     out = io.StringIO()
     with EmulatorServer(FlockEmulator(script, autoconfig_busy_s=0.02)) as server, \
             FlockStudio(server.port, layout, FlockSetup(formats_for(4)), calibrate_seconds=cal,
-                        timing=FAST_TIMING) as studio:
+                        timing=TIMING) as studio:
         # A session that recorded take 1 in full and died while judging it.
         folder.raw_dir.mkdir(parents=True)
         raw = folder.raw_dir / "001_small.raw"

@@ -44,7 +44,7 @@ def main(argv: list[str]) -> int:
     t_read = _best(lambda: read_bvh(path))
     print(f"  read          {t_read * 1e3:8.1f} ms  {n / t_read:10.0f} frames/s")
     for joints in ("arms", "all"):
-        t = _best(lambda: convert_clip(read_bvh(path), joints=joints))
+        t = _best(lambda joints=joints: convert_clip(read_bvh(path), joints=joints))
         print(f"  convert {joints:5s} {t * 1e3:8.1f} ms  {n / t:10.0f} frames/s "
               f"(read, map, rest pose, facing, 50 Hz)")
     return 0

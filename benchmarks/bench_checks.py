@@ -100,8 +100,8 @@ def main() -> None:
         subprocess.run(cmd, check=False, capture_output=True, cwd=ROOT)
         return time.perf_counter() - t
 
-    validate = [sys.executable, "-c", "import sys; from gesturelab.simulate.cli import validate_main; "
-                "sys.exit(validate_main())", str(TAKE.relative_to(ROOT))]
+    validate = [sys.executable, "-c", "import sys; from gesturelab.simulate.cli import "
+                "validate_main; sys.exit(validate_main())", str(TAKE.relative_to(ROOT))]
     baseline = [sys.executable, "-c", "import mujoco, numpy, scipy"]
     run(validate)
     run(baseline)

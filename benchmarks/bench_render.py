@@ -1,4 +1,5 @@
-"""Validation video throughput: render + encode frames per second, against the bare floor in the same run.
+"""Validation video throughput: render + encode frames per second, against the bare floor
+in the same run.
 
     python benchmarks/bench_render.py [--frames N] [--repeat R]
 

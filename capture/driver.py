@@ -402,7 +402,8 @@ class Flock:
         problems = []
         for a in range(1, n + 1):
             s = status[a - 1]
-            if s & (p.SYSTEM_ACCESSIBLE | p.SYSTEM_RUNNING) != p.SYSTEM_ACCESSIBLE | p.SYSTEM_RUNNING:
+            ready = p.SYSTEM_ACCESSIBLE | p.SYSTEM_RUNNING
+            if s & ready != ready:
                 problems.append(f"bird {a} is not {'running' if s & 0x80 else 'accessible'}")
             elif not s & p.SYSTEM_HAS_SENSOR:
                 problems.append(f"bird {a} has no sensor")

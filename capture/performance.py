@@ -105,7 +105,8 @@ class Performance:
         return self.take_end_s + self.return_s
 
     def take_rotations(self, t: npt.ArrayLike) -> np.ndarray:
-        """The take's joint rotations (T, J, 4) at performance times t (T,) [s], take joint order."""
+        """The take's joint rotations (T, J, 4) at performance times t (T,) [s], in the
+        take's joint order."""
         t = np.atleast_1d(np.asarray(t, dtype=np.float64))
         rel = t - self.calibration_s
         span = (self.take.n_frames - 1) / self.take.framerate

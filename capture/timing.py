@@ -38,7 +38,8 @@ class CycleTimes:
 
 
 def group_cycles(addresses: npt.ArrayLike) -> np.ndarray:
-    """Cycle number (0, 1, ...) of each record: a new cycle starts when the address does not rise."""
+    """Cycle number (0, 1, ...) of each record: a new cycle starts when the address does
+    not rise."""
     a = np.asarray(addresses, dtype=np.int64)
     if len(a) == 0:
         return np.zeros(0, dtype=np.int64)

@@ -133,7 +133,7 @@ def wave(seed: int):
     keys = [{"r_shoulder": REST, "r_elbow": REST, "r_wrist": REST},
             {"r_shoulder": up, "r_elbow": bent, "r_wrist": REST}]
     durations = [0.9]
-    for k in range(3):
+    for _ in range(3):
         for sign in (1, -1):
             # Waving: humeral rotation swings the raised forearm side to side.
             keys.append({"r_shoulder": compose(up, rot(Y, 22.0 * sign)), "r_elbow": bent,
@@ -149,7 +149,7 @@ def point(seed: int):
     """Pointing forward with the right index finger."""
     fingers = {}
     curl = {}
-    for digit, name in ((3, "middle"), (4, "ring"), (5, "pinky")):
+    for name in ("middle", "ring", "pinky"):
         fingers.update({f"r_{name}1": REST, f"r_{name}2": REST, f"r_{name}3": REST})
         curl.update({f"r_{name}1": rot(Z, 80.0), f"r_{name}2": rot(Z, 95.0),
                      f"r_{name}3": rot(Z, 60.0)})

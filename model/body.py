@@ -138,7 +138,7 @@ def parse_body_profile(data: Mapping[str, Any], source: str = "<profile>") -> Bo
     valid = set(sk.segments) | set(SIDELESS) | {"shoulder_breadth"}
     scaled = sk.scaled(stature)
     segments: dict[str, float] = {}
-    for key, v in segs_in.items():
+    for key in segs_in:
         if key not in valid:
             import difflib
 
@@ -207,7 +207,8 @@ def read_body_profile(path: str | os.PathLike[str]) -> BodyProfile:
     """
     p = os.fspath(path)
     if not Path(p).exists() and p in bundled_bodies():
-        text = resources.files("gesturelab.model").joinpath(f"data/bodies/{p}.toml").read_text("utf-8")
+        bundled = resources.files("gesturelab.model").joinpath(f"data/bodies/{p}.toml")
+        text = bundled.read_text("utf-8")
         source = f"bundled body {p!r}"
     else:
         try:

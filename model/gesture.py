@@ -218,7 +218,8 @@ class Gesture:
         fields.update(changes)
         return Gesture(**fields)
 
-    def with_rotations(self, rotations: npt.ArrayLike, *, framerate: float | None = None) -> Gesture:
+    def with_rotations(self, rotations: npt.ArrayLike, *,
+                       framerate: float | None = None) -> Gesture:
         """A take with new rotations (frames may change; duration follows them).
 
         Args:

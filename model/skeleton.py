@@ -170,7 +170,8 @@ def _side_joints(s: str) -> tuple[list[Joint], dict[str, tuple[float, float, flo
         ball = _mirror(_LEFT_BALL, _LEG["l"]["ankle"], leg["ankle"])
         toe = _mirror(_LEFT_TOE_TIP, _LEG["l"]["ankle"], leg["ankle"])
     ankle = np.array(leg["ankle"])
-    tmt = tuple(0.5 * (ankle + np.array(ball)) + np.array([0.0, 0.03 - 0.5 * (ankle[1] + ball[1]), 0.0]))
+    arch = np.array([0.0, 0.03 - 0.5 * (ankle[1] + ball[1]), 0.0])
+    tmt = tuple(0.5 * (ankle + np.array(ball)) + arch)
     tip = tuple(0.5 * (np.array(ball) + np.array(toe)))
     joints += [
         _j(f"{s}_tarsometatarsal", None, f"{s}_ankle", f"{s}_metatarsal", 2, tmt),

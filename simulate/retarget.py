@@ -19,9 +19,9 @@ with a null-space pull towards the recorded angles, warm-started from the
 previous frame; after every step each joint is projected into its anatomical
 range (``checks.joint_limit``'s decomposition, without the margin). A hand or
 forearm found deeper inside the trunk than on the performer has the hand's
-target pushed out along the contact normal and is solved again. Finally the solution is smoothed over time (a normalised
-mean of hemisphere-aligned quaternions over a few frames) so that nothing
-jitters. Joints not involved stay as recorded.
+target pushed out along the contact normal and is solved again. Finally the
+solution is smoothed over time (a normalised mean of hemisphere-aligned
+quaternions over a few frames) so that nothing jitters. Joints not involved stay as recorded.
 """
 
 from __future__ import annotations
@@ -156,7 +156,8 @@ def retarget(g: Gesture, performer: Humanoid, avatar: Humanoid, settings: Mappin
     pos_err = np.zeros((n, len(hands)))
     ang_err = np.zeros((n, len(hands)))
     chest_p, chest_a = chest_body(performer), chest_body(avatar)
-    trunk_a = geoms_of(ma, {avatar.body_id(s) for s in TRUNK_AND_HEAD if s in avatar.skeleton.segments})
+    trunk_a = geoms_of(ma, {avatar.body_id(s) for s in TRUNK_AND_HEAD
+                            if s in avatar.skeleton.segments})
     trunk_p = geoms_of(mp, {performer.body_id(s) for s in TRUNK_AND_HEAD
                              if s in performer.skeleton.segments})
     per_side = []
@@ -207,7 +208,7 @@ def retarget(g: Gesture, performer: Humanoid, avatar: Humanoid, settings: Mappin
             # The avatar may go as deep as the performer did (scaled), never deeper.
             allowed = max(float(settings["max_depth_cm"]) / 100, -clear * ratio)
             targets.append([pos, orient, allowed])
-        for push in range(3):
+        for _push in range(3):
             q = _solve(ma, da, q, qa[f], per_side, targets, jacp, jacr, iters, lam, w_rot,
                        avatar, limits)
             # Keep the hands out of the trunk: push the target out and solve again.

@@ -26,7 +26,8 @@ LIBRARY_PROFILE = "gesturelab.toml"
 
 
 def _default_text() -> str:
-    return resources.files("gesturelab.simulate").joinpath("data/default_profile.toml").read_text("utf-8")
+    bundled = resources.files("gesturelab.simulate").joinpath("data/default_profile.toml")
+    return bundled.read_text("utf-8")
 
 
 def _load(text: str, source: str) -> dict[str, Any]:

@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from gesturelab.model.gst import read_gst
-from gesturelab.simulate.blend import DEFAULT_BLEND_GRID, blender, library_findings, validate_blend_space
+from gesturelab.simulate.blend import (
+    DEFAULT_BLEND_GRID,
+    blender,
+    library_findings,
+    validate_blend_space,
+)
 from gesturelab.simulate.blend.grid import describe_region
 from gesturelab.simulate.settings import default_profile
 from gesturelab.simulate.validation import humanoid_for

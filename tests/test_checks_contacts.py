@@ -100,7 +100,8 @@ def test_playback_contacts_are_every_pairs_contacts_in_every_frame(humanoid):
         for min_depth in (-1e-9, 0.0, 0.001):
             pb = play(g, humanoid, min_depth=min_depth, dynamics=False)
             ours = sorted(zip(pb.contacts.frame.tolist(), pb.contacts.body1.tolist(),
-                              pb.contacts.body2.tolist(), pb.contacts.depth.tolist()))
+                              pb.contacts.body2.tolist(), pb.contacts.depth.tolist(),
+                              strict=True))
             qpos = humanoid.qpos(g.joints, g.rotations)
             want = []
             m.opt.disableflags = flags & ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)

@@ -22,7 +22,8 @@ def limit_findings(g, where=None):
 def test_elbow_hyperextension_trips_at_the_right_frames_and_value(side):
     g = take({f"{side}_elbow": rot([1, 0, 0], plateau(N, 31, 70, 48.0))})
     (f,) = limit_findings(g)
-    assert (f.check, f.severity, f.where, f.unit) == ("joint_limit", "error", f"{side}_elbow", "deg")
+    assert (f.check, f.severity, f.where, f.unit) == ("joint_limit", "error", f"{side}_elbow",
+                                                      "deg")
     assert f.value == pytest.approx(48.0, abs=0.01) and f.limit == pytest.approx(20.0)
     # The ramp crosses 20 deg a few frames before 31: the range covers what is beyond.
     assert 24 <= f.first_frame <= 31 and 70 <= f.last_frame <= 77

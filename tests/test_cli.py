@@ -77,9 +77,11 @@ def test_console_scripts_run_without_traceback(tmp_path):
     bad = tmp_path / "b.gst"
     bad.write_text("name\nb\nnparameters\n0\nframerate\n50\nduration\n20\n*\nr_elbow 1 0 0\n")
     exe = shutil.which("validate")
-    cmd = [exe] if exe else [sys.executable, "-c", "import sys; from gesturelab.simulate.cli import "
+    cmd = [exe] if exe else [sys.executable, "-c",
+                             "import sys; from gesturelab.simulate.cli import "
                                                    "validate_main; sys.exit(validate_main())"]
     r = subprocess.run([*cmd, str(bad)], capture_output=True, text=True)
     assert r.returncode == 2
     assert "Traceback" not in r.stderr
-    assert r.stderr.strip() == f"gesturelab: {bad}:10: expected 4 numbers after joint 'r_elbow', found 3"
+    assert r.stderr.strip() == (f"gesturelab: {bad}:10: expected 4 numbers after joint "
+                                f"'r_elbow', found 3")

@@ -116,7 +116,8 @@ def test_header_keys_in_order_with_their_values():
         "b_25.gst:5: expected the number of parameters")
     assert error(text(1).replace("framerate", "fps")) == (
         "b_25.gst:8: expected the key 'framerate' alone on its line, found 'fps'")
-    assert "expected a frame rate of 1-10000 fps, found '0'" in error(text(1).replace("\n50\n", "\n0\n"))
+    assert "expected a frame rate of 1-10000 fps, found '0'" in error(
+        text(1).replace("\n50\n", "\n0\n"))
     assert "expected a duration of more than 0 and at most 86400000 ms" in error(
         text(1).replace("\n20\n", "\n-20\n"))
     assert "found 'size' twice" in error(text(1).replace("speed 0", "size 0"))

@@ -27,7 +27,8 @@ def test_every_build_argument_is_part_of_the_key(tmp_path, monkeypatch):
     a = build_humanoid(mass=61.0)
     b = build_humanoid(mass=62.0)
     c = build_humanoid(default_skeleton(2).scaled(1.6), mass=61.0)
-    assert b.model.body_mass.sum() == pytest.approx(62.0) and a.model.body_mass.sum() == pytest.approx(61.0)
+    assert b.model.body_mass.sum() == pytest.approx(62.0)
+    assert a.model.body_mass.sum() == pytest.approx(61.0)
     assert c.model.body_pos[1:].max() != a.model.body_pos[1:].max()
     assert len(list(tmp_path.glob("humanoid-*.mjb"))) == 3
 

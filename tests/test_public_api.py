@@ -5,7 +5,8 @@ import importlib
 import pytest
 
 
-@pytest.mark.parametrize("package", ["gesturelab", "gesturelab.model", "gesturelab.simulate", "gesturelab.capture",
+@pytest.mark.parametrize("package", ["gesturelab", "gesturelab.model", "gesturelab.simulate",
+                                     "gesturelab.capture",
                                      "gesturelab.capture.bvh", "gesturelab.simulate.blend",
                                      "gesturelab.simulate.render"])
 def test_all_names_resolve(package):

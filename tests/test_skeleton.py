@@ -4,7 +4,11 @@ import numpy as np
 import pytest
 
 from gesturelab.model.exceptions import UnknownJointError
-from gesturelab.model.skeleton import UNMODELLED_HANIM_JOINTS, canonical_joint_name, default_skeleton
+from gesturelab.model.skeleton import (
+    UNMODELLED_HANIM_JOINTS,
+    canonical_joint_name,
+    default_skeleton,
+)
 
 
 @pytest.fixture(params=[1, 2])

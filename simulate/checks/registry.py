@@ -255,5 +255,5 @@ def run_gesture_checks(ctx: GestureContext, checks: Sequence[Check] | None = Non
 
 
 __all__ = ["Check", "GestureContext", "Need", "Scope", "TakeContext", "all_checks",
-           "check_names", "gesture_checks", "get_check", "markdown_table", "register", "run_gesture_checks",
-           "run_take_checks", "take_checks", "unregister"]
+           "check_names", "gesture_checks", "get_check", "markdown_table", "register",
+           "run_gesture_checks", "run_take_checks", "take_checks", "unregister"]

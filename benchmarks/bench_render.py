@@ -45,13 +45,13 @@ import mujoco  # noqa: E402
 
 from gesturelab.model.gesture import make_gesture  # noqa: E402
 from gesturelab.model.gst import read_gst  # noqa: E402
-from gesturelab.simulate.render.batch import render_take  # noqa: E402
 from gesturelab.simulate.findings import Finding  # noqa: E402
+from gesturelab.simulate.render.batch import render_take  # noqa: E402
 from gesturelab.simulate.render.frames import FOVY_DEG, hide_floor, take_camera  # noqa: E402
 from gesturelab.simulate.render.framing import frame_take  # noqa: E402
-from gesturelab.simulate.render.views import AZIMUTHS_DEG, ELEVATION_DEG  # noqa: E402
 from gesturelab.simulate.render.layout import layout_for  # noqa: E402
 from gesturelab.simulate.render.quality import QUALITIES, apply_scene_flags, render_model  # noqa: E402
+from gesturelab.simulate.render.views import AZIMUTHS_DEG, ELEVATION_DEG  # noqa: E402
 from gesturelab.simulate.settings import default_profile  # noqa: E402
 from gesturelab.simulate.validation import check_gesture, humanoid_for  # noqa: E402
 

@@ -7,12 +7,11 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from takes import min_jerk, rot, take
 
 from gesturelab.simulate.render.camera import Extent, fit_camera, take_extent
 from gesturelab.simulate.render.frames import take_camera
 from gesturelab.simulate.render.layout import layout_for
-
-from takes import min_jerk, rot, take
 
 
 def project(pose, points, aspect, fovy=45.0):

@@ -1,17 +1,16 @@
-"""``gesturelab render``: files written, exit codes, one-line errors; the hook for ``validate --render``."""
+"""``gesturelab render``: files written, exit codes, one-line errors, ``validate --render``."""
 
 from __future__ import annotations
 
 import argparse
 
 import pytest
+from takes import min_jerk, plateau, rot, take
 
 from gesturelab.model.gst import write_gst
 from gesturelab.simulate.cli.render import add_render_arguments, render_validated, run_render
 from gesturelab.simulate.render import gl
 from gesturelab.simulate.render.exceptions import GLUnavailableError
-
-from takes import min_jerk, plateau, rot, take
 
 N = 40
 

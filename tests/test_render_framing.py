@@ -5,17 +5,22 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+from takes import min_jerk, rot, take
+from test_render_video import _gl_available
 
 from gesturelab.simulate.findings import Finding
 from gesturelab.simulate.render import layout_for, render_frames
 from gesturelab.simulate.render.camera import Extent, ViewFit, fit_camera, take_extent
 from gesturelab.simulate.render.frames import FOVY_DEG, take_panels, to_pixels
 from gesturelab.simulate.render.framing import frame_take, leg_bodies
-from gesturelab.simulate.render.views import (AZIMUTHS_DEG, ELEVATION_DEG, FRONT_AZIMUTH_DEG,
-                                              SIDE_AZIMUTH_DEG, check_view, panel_columns)
-
-from takes import min_jerk, rot, take
-from test_render_video import _gl_available
+from gesturelab.simulate.render.views import (
+    AZIMUTHS_DEG,
+    ELEVATION_DEG,
+    FRONT_AZIMUTH_DEG,
+    SIDE_AZIMUTH_DEG,
+    check_view,
+    panel_columns,
+)
 
 N = 60
 LAYOUT = layout_for(320, 240)

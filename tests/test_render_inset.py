@@ -4,18 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from takes import min_jerk, plateau, rot, take
+from test_render_video import _gl_available
 
 from gesturelab.simulate.findings import Finding
 from gesturelab.simulate.render import layout_for, render_frames
 from gesturelab.simulate.render.frames import RING_RGB, take_panels, to_pixels
 from gesturelab.simulate.render.highlight import ERROR_RGB
-from gesturelab.simulate.render.inset import (focus_of, inset_corner, inset_schedule, inset_size,
-                                              ring_offsets)
+from gesturelab.simulate.render.inset import (
+    focus_of,
+    inset_corner,
+    inset_schedule,
+    inset_size,
+    ring_offsets,
+)
 from gesturelab.simulate.settings import default_profile
 from gesturelab.simulate.validation import check_gesture
-
-from takes import min_jerk, plateau, rot, take
-from test_render_video import _gl_available
 
 N = 80
 LAYOUT = layout_for(640, 480)

@@ -5,12 +5,11 @@ from __future__ import annotations
 import imageio.v2 as iio
 import numpy as np
 import pytest
+from test_render_video import _gl_available
+from test_retarget import hand_to_chin
 
 from gesturelab.model.gst import write_gst
 from gesturelab.simulate.cli import main
-
-from test_render_video import _gl_available
-from test_retarget import hand_to_chin
 
 pytestmark = pytest.mark.skipif(not _gl_available(), reason="no offscreen OpenGL context")
 

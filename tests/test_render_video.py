@@ -1,17 +1,16 @@
-"""Validation videos decoded again: frames, size, fps, motion, framing, finding colours, atomicity."""
+"""Validation videos decoded again: frames, size, fps, motion, framing, colours, atomicity."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from takes import FPS, min_jerk, plateau, rot, take
 
 from gesturelab.simulate.render import layout_for, render_frames, write_mp4
 from gesturelab.simulate.render.exceptions import GLUnavailableError
 from gesturelab.simulate.render.quality import QUALITIES
 from gesturelab.simulate.settings import default_profile
 from gesturelab.simulate.validation import check_gesture
-
-from takes import FPS, min_jerk, plateau, rot, take
 
 N = 80
 SIZE = (320, 240)

@@ -15,8 +15,8 @@ from .batch import RenderedTake as RenderedTake
 from .batch import render_reports as render_reports
 from .batch import render_take as render_take
 from .camera import CameraPose as CameraPose
-from .camera import ViewFit as ViewFit
 from .camera import Extent as Extent
+from .camera import ViewFit as ViewFit
 from .camera import fit_camera as fit_camera
 from .camera import take_extent as take_extent
 from .exceptions import GLUnavailableError as GLUnavailableError

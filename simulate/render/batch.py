@@ -12,8 +12,8 @@ from typing import TextIO
 
 import numpy as np
 
-from gesturelab.model.gesture import Gesture
 from gesturelab.model.exceptions import GstFormatError
+from gesturelab.model.gesture import Gesture
 from gesturelab.model.gst import QuaternionOrder
 from gesturelab.model.humanoid import Humanoid
 
@@ -25,7 +25,8 @@ from .gl import choose_backend
 from .layout import Layout, layout_for
 from .names import output_path, output_stems
 from .progress import Progress
-from .quality import RenderQuality, quality as quality_named
+from .quality import RenderQuality
+from .quality import quality as quality_named
 from .sheet import contact_sheet, sheet_frames, write_png
 from .video import write_mp4
 from .views import DEFAULT_VIEW, ViewName, check_view

@@ -27,13 +27,29 @@ from .camera import CameraPose
 from .framing import Framing, frame_take, geom_corners
 from .gl import OffscreenContext
 from .highlight import colours_for, highlight_states
-from .inset import (Focus, draw_ring, focus_of, inset_corner, inset_label,
-                    inset_schedule, inset_size, ring_offsets, severity_rgb)
+from .inset import (
+    Focus,
+    draw_ring,
+    focus_of,
+    inset_corner,
+    inset_label,
+    inset_schedule,
+    inset_size,
+    ring_offsets,
+    severity_rgb,
+)
 from .layout import Layout
 from .overlay import Caption, Overlay, active_by_frame
 from .quality import QUALITIES, RenderQuality, apply_scene_flags, render_model
-from .views import (AZIMUTHS_DEG, DEFAULT_VIEW, ELEVATION_DEG, Panel, ViewName, panel_columns,
-                    view_panels)
+from .views import (
+    AZIMUTHS_DEG,
+    DEFAULT_VIEW,
+    ELEVATION_DEG,
+    Panel,
+    ViewName,
+    panel_columns,
+    view_panels,
+)
 
 #: Vertical field of view of the take's cameras [deg].
 FOVY_DEG = 45.0

@@ -20,7 +20,7 @@ _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 
 
 def safe_stem(text: str, fallback: str = "take") -> str:
-    """``text`` as a safe file stem (see the module docstring); ``fallback`` when nothing is left."""
+    """``text`` as a safe file stem (see the module docstring); ``fallback`` if nothing is left."""
     text = unicodedata.normalize("NFKD", str(text)).encode("ascii", "ignore").decode("ascii")
     s = _UNSAFE.sub("_", text)
     s = re.sub(r"_{2,}", "_", s).strip("._-")

@@ -16,7 +16,7 @@ SHEET_FRAMES = 12
 
 
 def sheet_frames(n_frames: int, count: int = SHEET_FRAMES) -> tuple[int, ...]:
-    """Which frames (0-based) go on the sheet: ``count`` evenly spaced, the first and last included."""
+    """Which frames (0-based) go on the sheet: ``count`` evenly spaced, first and last included."""
     if n_frames <= 0:
         return ()
     count = max(1, min(count, n_frames))
@@ -56,7 +56,7 @@ def contact_sheet(frames: Sequence[np.ndarray], columns: int = 4, scale: float =
 
 
 def write_png(path: str | os.PathLike[str], image: np.ndarray) -> None:
-    """Write ``image`` (height, width, 3) uint8 as a PNG through a temporary file renamed into place."""
+    """Write ``image`` (height, width, 3) uint8 as a PNG, through a temporary file renamed."""
     from PIL import Image
 
     final = Path(path)

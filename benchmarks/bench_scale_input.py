@@ -111,17 +111,17 @@ def _import(path: Path) -> str:
 
 
 def run_bvh(path: Path) -> tuple[float, float, str]:
-    """Import a BVH file in this process: (seconds, peak traced bytes, outcome).
+    """Import a BVH file in this process: (CPU seconds, peak traced bytes, outcome).
 
-    Timed without tracing (best of 3), then once more under ``tracemalloc`` for
+    Timed without tracing (best of 3, CPU time), then once more under ``tracemalloc`` for
     the memory. The outcome is ``"imported"`` or the reason the importer gave
     (its time is the importer's work either way: reading, topology, body detection).
     """
     best = float("inf")
-    for _ in range(3):
-        t = time.perf_counter()
+    for _ in range(3):  # CPU time: other processes on the machine do not count
+        t = time.process_time()
         outcome = _import(path)
-        best = min(best, time.perf_counter() - t)
+        best = min(best, time.process_time() - t)
     tracemalloc.start()
     try:
         _import(path)
@@ -181,7 +181,7 @@ def main(argv: list[str]) -> int:
             path.write_text(bvh_with_joints(n))
             sec, peak, outcome = run_bvh(path)
             brows.append((n, sec, peak))
-            print(f"  {n:>9,} extra joints ({path.stat().st_size / 1e6:7.1f} MB): {sec:7.2f} s, "
+            print(f"  {n:>9,} extra joints ({path.stat().st_size / 1e6:7.1f} MB): {sec:7.2f} s CPU, "
                   f"{peak / 1e6:7.1f} MB peak, {outcome}")
         bs = [r[0] for r in brows]
         s_slope, s_ratio, s_exp = linearity(bs, [r[1] for r in brows], brows[0][1])

@@ -47,8 +47,10 @@ def site(tmp_path_factory) -> Path:
     from gesturelab.simulate.cli import main
 
     out = tmp_path_factory.mktemp("review")
-    # The sample library fails (the blend region of cross): exit code 1.
-    assert main(["report", str(GESTURES), "--out", str(out), "--size", "320x240"]) == 1
+    # The sample library fails (the blend region of cross): exit code 1. A 3-point blend grid
+    # (0, 0.5, 1) keeps the failing middle of cross and renders fewer blend videos.
+    assert main(["report", str(GESTURES), "--out", str(out), "--size", "320x240",
+                 "--blend-grid", "3"]) == 1
     return out
 
 
@@ -166,7 +168,7 @@ def test_the_blend_space_map_shows_failing_cells_linking_to_their_videos(site, p
     page.click("a.gesture-link:text-is(\"cross\")")
     assert page.url.endswith("gesture-cross.html")
     cells = page.locator(".blendmap td.cell")
-    assert cells.count() == 25  # 5 x 5 samples of speed x height
+    assert cells.count() == 9  # 3 x 3 samples of speed x height
     failing = page.locator(".blendmap td.cell.fail a.failing")
     assert failing.count() == page.locator(".blendmap td.cell.fail").count() > 0
     assert page.locator(".blendmap td.cell.recorded").count() == 4

@@ -182,3 +182,28 @@ def test_the_site_never_writes_over_an_input(tmp_path, capsys):
     assert "--report" in capsys.readouterr().err
     assert victim.read_bytes() == b"not mine to replace"
     assert not (site / "index.html").exists()
+
+
+def test_a_retargeted_take_is_shown_beside_the_take_it_came_from(tmp_path, capsys):
+    import shutil
+
+    from conftest import GESTURES
+
+    from gesturelab.simulate.review.retargeted import retarget_origin
+
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    shutil.copy(GESTURES / "wave" / "wave.gst", lib / "wave.gst")
+    assert main(["retarget", str(lib / "wave.gst"), "--performer", "performer_female",
+                 "--avatar", "long_limbs", "--out", str(lib / "wave_long.gst")]) in (0, 1)
+    origin = retarget_origin(lib / "wave_long.gst")
+    assert origin is not None and origin.found and origin.avatar == "long_limbs"
+    assert retarget_origin(lib / "wave.gst") is None
+    site = tmp_path / "site"
+    capsys.readouterr()
+    main(["validate", str(lib), "--report", str(site), "--size", "160x120", "--blend-grid", "0"])
+    page = (site / "take-wave_long.html").read_text()
+    assert "retargeted from wave.gst: performer (performer_female)" in page
+    assert 'src="media/wave_long_side_by_side.mp4"' in page
+    assert (site / "media" / "wave_long_side_by_side.mp4").stat().st_size > 0
+    assert "side_by_side" not in (site / "take-wave.html").read_text()  # no flags: one video

@@ -26,7 +26,7 @@ from gesturelab.model.humanoid import Humanoid
 from ..render.batch import render_take
 from ..render.exceptions import GLUnavailableError, RenderError
 from ..render.gl import choose_backend
-from ..render.layout import layout_for
+from ..render.layout import MIN_WIDTH, layout_for
 from ..render.names import output_stems, safe_stem
 from ..render.quality import quality as quality_named
 from ..report import TakeReport
@@ -232,9 +232,10 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
             t.entry["video"] = VideoRef(video, t.gesture.n_frames, t.gesture.framerate,
                                         "validation video")
             t.entry["sheet"] = sheet
-            if performer is not None and avatar is not None:
-                t.entry["side_by_side"] = _side_by_side(t, folder, manifest, keep, performer,
-                                                        avatar, size, q, backend, render_opts)
+            side = _side_by_side(t, folder, manifest, keep, performer, avatar, size, q,
+                                 backend, render_opts)
+            if side is not None:
+                t.entry["side_by_side"] = side
         seconds["videos"] = time.monotonic() - t0
 
         # Failing blends: their videos.
@@ -370,30 +371,61 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
                       seconds)
 
 
-def _side_by_side(t: _Take, folder: Path, manifest: Manifest, keep: list[str], performer: str,
-                  avatar: str, size: tuple[int, int], q, backend: str | None,
-                  render_opts: dict) -> VideoRef:
-    """The take on the performer's body and on the avatar's, side by side (made or reused)."""
-    from ..render.side_by_side import Panel, render_side_by_side
-    from ..validation import check_gesture, humanoid_for
+def _side_by_side(t: _Take, folder: Path, manifest: Manifest, keep: list[str],
+                  performer: str | None, avatar: str | None, size: tuple[int, int], q,
+                  backend: str | None, render_opts: dict) -> VideoRef | None:
+    """The performer's and the avatar's videos side by side (made or reused), or None.
 
+    A take ``gesturelab retarget`` wrote (:func:`.retargeted.retarget_origin`)
+    is shown beside the take it came from: that take on the performer's body,
+    copied onto the avatar, and retargeted. Any other take is shown on both
+    bodies when ``performer`` and ``avatar`` are given.
+    """
+    from ..render.side_by_side import render_side_by_side
+    from .retargeted import comparison_panels, retarget_origin
+
+    origin = retarget_origin(t.report.path)
+    source = None
+    if origin is not None and origin.found:
+        from ..validation import read_take_report
+
+        source = read_take_report(origin.source)[1]
+    if source is not None and origin is not None:
+        who, shown = (origin.performer, origin.avatar), [file_digest(origin.source), t.digest]
+        label = (f"retargeted from {Path(origin.source).name}: performer ({origin.performer}), "
+                 f"rotations copied and retargeted on the avatar ({origin.avatar})")
+    elif performer is not None and avatar is not None:
+        who, shown = (performer, avatar), [t.digest]
+        label = f"performer ({performer}) and avatar ({avatar}) side by side"
+    else:
+        if origin is not None:
+            t.problems.append(f"retargeted from {origin.source}, which is not here: no "
+                              f"side-by-side video")
+        return None
     name = f"side:{t.stem}"
     keep.append(name)
-    on_performer = humanoid_for(t.profile, performer)
-    key = output_key("side", takes=[t.digest], profile=t.profile.to_dict(),
-                     body=t.body + body_digest(on_performer), findings=t.report.findings,
+    from ..validation import humanoid_for
+
+    bodies = "".join(body_digest(humanoid_for(t.profile, b)) for b in who)
+    key = output_key("side", takes=shown, profile=t.profile.to_dict(), body=bodies,
                      extra=render_opts)
     video = f"media/{t.stem}_side_by_side.mp4"
     if manifest.lookup(name, key) is None:
-        found = tuple(check_gesture(t.gesture, on_performer, t.profile))
-        panels = [Panel(f"performer: {performer}", t.gesture, on_performer, found,
-                        "fail" if any(f.severity == "error" for f in found) else "pass"),
-                  Panel(f"avatar: {avatar}", t.gesture, t.humanoid, t.report.findings,
-                        t.report.verdict)]
-        render_side_by_side(panels, folder / video, size=size, quality=q, backend=backend)
+        panels = comparison_panels(source if source is not None else t.gesture,
+                                   t.gesture if source is not None else None, *who, t.profile)
+        # Each panel at least the narrowest frame a render makes (160 px).
+        width = max(size[0], len(panels) * MIN_WIDTH)
+        try:
+            render_side_by_side(panels, folder / video, size=(width, size[1]), quality=q,
+                                backend=backend)
+        except GLUnavailableError:
+            raise
+        except RenderError as e:  # this take's problem, not the run's
+            t.problems.append(f"its side-by-side video could not be made: {e}")
+            return None
         manifest.record(name, key, [video])
-    return VideoRef(video, t.gesture.n_frames, t.gesture.framerate,
-                    f"performer ({performer}) and avatar ({avatar}) side by side")
+    frames = max(p for p in (t.gesture.n_frames, source.n_frames if source is not None else 0))
+    return VideoRef(video, frames, t.gesture.framerate, label)
 
 
 def _behind_the_videos() -> None:

@@ -83,12 +83,12 @@ def _run(args: argparse.Namespace) -> int:
 
 def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
     """``render TAKE --performer P --avatar A [--retargeted R]``: one mp4 per take."""
-    from ..checks.limb_length import compare, snapshot
     from ..render.names import output_path, safe_stem
     from ..render.quality import quality
-    from ..render.side_by_side import Panel, render_side_by_side
+    from ..render.side_by_side import render_side_by_side
+    from ..review.retargeted import comparison_panels
     from ..settings import profile_for
-    from ..validation import check_gesture, humanoid_for, read_take_report
+    from ..validation import read_take_report
 
     if not (args.performer and args.avatar):
         print("gesturelab: render: --performer and --avatar go together", file=sys.stderr)
@@ -109,21 +109,8 @@ def _run_side_by_side(args: argparse.Namespace, backend: str) -> int:
             print(f"gesturelab: {report.error}", file=sys.stderr)
             return EXIT_BAD_INPUT
         prof = profile_for(path, getattr(args, "profile", None))
-        performer, avatar = humanoid_for(prof, args.performer), humanoid_for(prof, args.avatar)
-        base = snapshot(g, performer)
-        panels = []
-        for label, take, body, with_length in (
-                (f"performer: {args.performer}", g, performer, False),
-                (f"avatar: {args.avatar}, rotations copied", g, avatar, True),
-                (f"avatar: {args.avatar}, retargeted", retargeted, avatar, True)):
-            if take is None:
-                continue
-            found = check_gesture(take, body, prof)
-            if with_length:
-                found += compare(base, snapshot(take, body), prof["limb_length"])
-            verdict = "fail" if any(f.severity == "error" for f in found) else "pass"
-            failed |= verdict == "fail" and body is avatar and take is (retargeted or g)
-            panels.append(Panel(label, take, body, tuple(found), verdict))
+        panels = comparison_panels(g, retargeted, args.performer, args.avatar, prof)
+        failed |= panels[-1].verdict == "fail"  # the avatar's take: retargeted, or copied
         video = output_path(args.out, safe_stem(f"{g.name}_side_by_side"), ".mp4")
         n = render_side_by_side(panels, video, size=tuple(args.size),
                                 quality=quality(args.quality), backend=backend)

@@ -20,10 +20,13 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from gesturelab.model.gesture import MAX_DURATION_MS, MAX_FRAMERATE_HZ, MIN_FRAMERATE_HZ
 
 from .errors import BvhFormatError
 
@@ -184,10 +187,10 @@ def _channels(t: _Tokens, line: int, joint: str) -> tuple[str, ...]:
     if not _INT.fullmatch(tok):
         raise BvhFormatError(t.path, ln, f"expected a channel count after CHANNELS of joint "
                              f"{joint!r}, found {tok!r}")
-    n = int(tok)
+    n = int(tok) if len(tok) < 6 else 10**6
     if n > 6:
         raise BvhFormatError(t.path, ln, f"expected at most 6 channels for joint {joint!r}, "
-                             f"found {n}")
+                             f"found {tok[:20]}")
     out: list[str] = []
     for k in range(n):
         name, ln = t.next(f"{n} channel names for joint {joint!r}")
@@ -316,7 +319,11 @@ def _motion(lines: list[str], start: int, n_channels: int, path: str
     m = _FRAMES.fullmatch(lines[i].strip())
     if not m or not _INT.fullmatch(m.group(1).strip()):
         raise BvhFormatError(path, i + 1, f"expected 'Frames: N', found {lines[i].strip()!r}")
-    declared = int(m.group(1).strip())
+    digits = m.group(1).strip()
+    if len(digits) > 12:  # a trillion frames: more than any file holds
+        raise BvhFormatError(path, i + 1, f"expected 'Frames: N' with N a frame count, found "
+                             f"{digits[:20]}... ({len(digits)} digits)")
+    declared = int(digits)
     frames_line = i + 1
     i = _next_content(lines, i + 1)
     if i >= len(lines):
@@ -327,8 +334,23 @@ def _motion(lines: list[str], start: int, n_channels: int, path: str
         raise BvhFormatError(path, i + 1, f"expected 'Frame Time: seconds', found "
                              f"{lines[i].strip()!r}")
     frame_time = float(value)
-    if not (math.isfinite(frame_time) and frame_time > 0):
-        raise BvhFormatError(path, i + 1, f"expected a Frame Time > 0 s, found {value}")
+    shortest, longest = 1.0 / MAX_FRAMERATE_HZ, 1.0 / MIN_FRAMERATE_HZ
+    if not (math.isfinite(frame_time) and shortest <= frame_time <= longest):
+        raise BvhFormatError(path, i + 1, f"expected a Frame Time of {shortest:g}-{longest:g} s "
+                             f"({MIN_FRAMERATE_HZ:g}-{MAX_FRAMERATE_HZ:g} frames a second), "
+                             f"found {value[:40]}")
+    if declared * frame_time > MAX_DURATION_MS / 1000.0:
+        raise BvhFormatError(path, frames_line, f"expected at most {MAX_DURATION_MS / 1000:.0f} s "
+                             f"(24 h) of motion, found {declared} frames of {frame_time:g} s")
+    fast = _numeric_rows(lines, i + 1, n_channels)
+    if fast is not None:
+        data, first_line = fast
+        if declared != data.shape[0]:
+            raise BvhFormatError(path, frames_line, f"expected {declared} frames as declared, "
+                                 f"found {data.shape[0]} frame lines")
+        if first_line is None:
+            raise BvhFormatError(path, frames_line, "expected at least 1 frame, found 0")
+        return frame_time, data, first_line
     data_lines: list[int] = []
     rows: list[list[str]] = []
     for k in range(i + 1, len(lines)):
@@ -357,6 +379,56 @@ def _motion(lines: list[str], start: int, n_channels: int, path: str
                     raise BvhFormatError(path, data_lines[r], f"expected a finite number for "
                                          f"channel {c + 1} of frame {r}, found {tok!r}")
     return frame_time, data, data_lines[0]
+
+
+# Bytes of a motion section of plain numbers (anything else: the general path says what).
+_NOT_NUMBER_BYTE = np.ones(256, dtype=bool)
+_NOT_NUMBER_BYTE[list(b"0123456789+-.eE \t\n")] = False
+_SPACE_BYTE = np.zeros(256, dtype=bool)
+_SPACE_BYTE[list(b" \t\n")] = True
+
+
+def _numeric_rows(lines: list[str], start: int, n_channels: int
+                  ) -> tuple[np.ndarray, int | None] | None:
+    """The motion lines from ``lines[start]`` on, parsed in one pass with numpy.
+
+    A real clip's motion section is most of the file: parsed from its bytes,
+    it needs a few bytes of memory per byte, not a Python string per number.
+    Returns (shape (frames, n_channels), the 1-based line of the first frame
+    or None when there is none), or None when any line is not ``n_channels``
+    plain finite numbers: the general path then names the line and the token.
+    """
+    try:
+        raw = "\n".join(lines[start:]).encode("ascii")
+    except UnicodeEncodeError:
+        return None
+    b = np.frombuffer(raw, dtype=np.uint8)
+    if b.size == 0 or np.any(_NOT_NUMBER_BYTE[b]):
+        return None
+    space = _SPACE_BYTE[b]
+    token_start = np.empty(b.size, dtype=bool)  # a byte that starts a number
+    token_start[0] = not space[0]
+    np.greater(space[:-1], space[1:], out=token_start[1:])
+    del space
+    at = np.flatnonzero(token_start)
+    del token_start
+    line_starts = np.concatenate([[0], np.flatnonzero(b == 10) + 1])
+    per_line = np.bincount(np.searchsorted(line_starts, at, side="right") - 1,
+                           minlength=line_starts.size)
+    del at
+    frames = np.flatnonzero(per_line)
+    if np.any(per_line[frames] != n_channels):
+        return None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            values = np.fromstring(raw, dtype=np.float64, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+    if values.size != frames.size * n_channels or not np.all(np.isfinite(values)):
+        return None
+    first = start + int(frames[0]) + 1 if frames.size else None
+    return values.reshape(frames.size, n_channels), first
 
 
 def _decode(data: bytes) -> str:

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import mujoco
 import numpy as np
 
 from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
+from ..playback import JointTorques
 from .ranges import findings_over, span
 from ..settings import Setting
 from .registry import Check, TakeContext, register
@@ -55,33 +57,34 @@ def torque_limits(humanoid: Humanoid, settings: Mapping) -> dict[str, float]:
     return out
 
 
-def torque_magnitudes(torque: np.ndarray, humanoid: Humanoid,
+def torque_magnitudes(torque: JointTorques, humanoid: Humanoid,
                       joints: tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
     """What ``torque`` measures: each joint's torque magnitude per frame.
 
     Args:
-        torque: (frames, nv) from inverse dynamics [N m] (``Playback.torque``).
+        torque: the take's inverse-dynamics torques (``Playback.torque``).
         humanoid: the body the take was played on.
         joints: the joints (default: every modelled joint but the root).
 
     Returns:
-        joint -> shape (frames,) [N m], the norm of the joint's 3 torque components.
+        joint -> shape (frames,) [N m], the norm of the joint's torque.
     """
     out: dict[str, np.ndarray] = {}
     for j in joints or humanoid.joints:
         if torque_group(j) is None or j not in humanoid.joints:
             continue
-        a = humanoid.dof_address(j)
-        out[j] = np.linalg.norm(torque[:, a:a + 3], axis=1)
+        jid = mujoco.mj_name2id(humanoid.model, mujoco.mjtObj.mjOBJ_JOINT,
+                                humanoid.skeleton.canonical(j))
+        out[j] = torque.magnitude[:, jid]
     return out
 
 
-def check_torques(torque: np.ndarray, humanoid: Humanoid, settings: Mapping,
+def check_torques(torque: JointTorques, humanoid: Humanoid, settings: Mapping,
                   joints: tuple[str, ...] | None = None) -> list[Finding]:
     """Runs of frames where a joint's torque magnitude exceeds its limit.
 
     Args:
-        torque: (frames, nv) from inverse dynamics [N m].
+        torque: the take's inverse-dynamics torques (:func:`playback.play`).
         joints: the joints to check (default: every modelled joint but the root).
     """
     limits = torque_limits(humanoid, settings)

@@ -107,7 +107,8 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
                  roots: Sequence[str] | None = None, size: tuple[int, int] = (640, 480),
                  quality: str = "fast", avatar: str | None = None, performer: str | None = None,
                  blend_grid: int | None = None, backend: str | None = None,
-                 plot_worker: bool = True, title: str = "gesturelab review") -> ReviewSite:
+                 plot_worker: bool = True, title: str = "gesturelab review",
+                 view: str | None = None) -> ReviewSite:
     """Write the review site of a validation run (see the module docstring).
 
     Args:
@@ -130,6 +131,8 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
         plot_worker: draw the plots in a worker process while videos render
             (False: in this process, after the videos).
         title: the library page's title.
+        view: the videos' camera view (``front``, ``side`` or ``both``; default:
+            the renderer's); side-by-side videos show the front view unless told.
 
     Returns:
         What was written and how long each step took.
@@ -148,8 +151,12 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
     manifest = Manifest.load(folder)
     layout = layout_for(*size)
     q = quality_named(quality)
+    from ..render.views import DEFAULT_VIEW
+
+    take_view = view or DEFAULT_VIEW
+    side_view = view or "front"  # side-by-side panels: one view each unless asked
     render_opts = {"size": list(size), "quality": quality, "avatar": avatar,
-                   "performer": performer}
+                   "performer": performer, "view": take_view}
     stems = output_stems([r.path for r, _ in items])
     from ..validation import checking_humanoid, humanoid_for
 
@@ -222,7 +229,8 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
                 try:
                     render_take(t.gesture, t.humanoid, t.report.findings, video=folder / video,
                                 sheet=folder / sheet, layout=layout, quality=q,
-                                verdict=t.report.verdict, backend=backend, take=t.report.path)
+                                verdict=t.report.verdict, backend=backend, take=t.report.path,
+                                view=take_view)  # type: ignore[arg-type]
                 except GLUnavailableError:
                     raise
                 except RenderError as e:  # this take's problem, not the run's
@@ -233,7 +241,7 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
                                         "validation video")
             t.entry["sheet"] = sheet
             side = _side_by_side(t, folder, manifest, keep, performer, avatar, size, q,
-                                 backend, render_opts)
+                                 backend, render_opts, side_view)
             if side is not None:
                 t.entry["side_by_side"] = side
         seconds["videos"] = time.monotonic() - t0
@@ -263,7 +271,8 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
                     g = bm.blender.blend(dict(zip(bm.parameters, c.point, strict=True)))
                     render_take(g, humanoid, c.findings, video=folder / video, sheet=None,
                                 layout=layout, quality=q, verdict=c.verdict, backend=backend,
-                                take=f"{view.name} at {point_label(bm.parameters, c.point)}")
+                                take=f"{view.name} at {point_label(bm.parameters, c.point)}",
+                                view=take_view)  # type: ignore[arg-type]
                     hit = manifest.record(name, key, [video], frames=g.n_frames,
                                           framerate=g.framerate)
                 ref = VideoRef(video, int(hit["frames"]), float(hit["framerate"]),
@@ -326,18 +335,20 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
         mine = blend_entries.get(view.name + "\0" + members[0].root, {})
         for t in members:  # a take's blend findings play the blend where they are worst
             x = entry_of[t.report.path]
-            videos, pages = {}, {}
+            videos, pages, theirs = {}, {}, {}
             for k, f in enumerate(x.report.findings):
                 if f.check != "blend" or view.blend is None:
                     continue
-                c = view.blend.cell_of(f)
-                if c is not None and c.index in mine:
+                worst = view.blend.worst_of(f)
+                if worst is not None and worst[0].index in mine:
+                    c, own = worst
                     b = mine[c.index]
                     videos[k] = replace(b.video, label=f"the blend where it is worst: "
                                         f"{point_label(b.parameters, c.point)}")
-                    pages[k] = b.page
+                    pages[k], theirs[k] = b.page, own
             if videos:
-                entry_of[t.report.path] = replace(x, blend_videos=videos, blend_pages=pages)
+                entry_of[t.report.path] = replace(x, blend_videos=videos, blend_pages=pages,
+                                                  blend_findings=theirs)
         member_entries = [entry_of[t.report.path] for t in members]
         verdict = "fail" if any(x.report.verdict == "fail" for x in member_entries) else "pass"
         gestures_index.append((view.name, verdict, f"{page_name}.html"))
@@ -373,7 +384,7 @@ def build_review(items: Sequence[tuple[TakeReport, Gesture | None]],
 
 def _side_by_side(t: _Take, folder: Path, manifest: Manifest, keep: list[str],
                   performer: str | None, avatar: str | None, size: tuple[int, int], q,
-                  backend: str | None, render_opts: dict) -> VideoRef | None:
+                  backend: str | None, render_opts: dict, view: str) -> VideoRef | None:
     """The performer's and the avatar's videos side by side (made or reused), or None.
 
     A take ``gesturelab retarget`` wrote (:func:`.retargeted.retarget_origin`)
@@ -417,7 +428,7 @@ def _side_by_side(t: _Take, folder: Path, manifest: Manifest, keep: list[str],
         width = max(size[0], len(panels) * MIN_WIDTH)
         try:
             render_side_by_side(panels, folder / video, size=(width, size[1]), quality=q,
-                                backend=backend)
+                                backend=backend, view=view)  # type: ignore[arg-type]
         except GLUnavailableError:
             raise
         except RenderError as e:  # this take's problem, not the run's

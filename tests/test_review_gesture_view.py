@@ -7,6 +7,7 @@ import itertools
 
 import pytest
 from conftest import GESTURES
+
 from gesturelab.model.gst import read_gst
 from gesturelab.simulate.blend import library_findings
 from gesturelab.simulate.review.gesture_view import BlendCell, BlendMap, gesture_view, point_stem

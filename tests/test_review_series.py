@@ -7,6 +7,8 @@ import mujoco
 import numpy as np
 import pytest
 from conftest import GESTURES
+from takes import min_jerk, plateau, rot, take
+
 from gesturelab.model.gst import read_gst
 from gesturelab.simulate.checks.joint_limit import check_joint_limits
 from gesturelab.simulate.checks.motion import check_angular_velocity
@@ -17,7 +19,6 @@ from gesturelab.simulate.review.plots import chosen_series, findings_of
 from gesturelab.simulate.review.series import take_series
 from gesturelab.simulate.review.take_plots import series_row
 from gesturelab.simulate.settings import default_profile
-from takes import min_jerk, plateau, rot, take
 
 N = 80
 

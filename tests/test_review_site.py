@@ -7,12 +7,13 @@ import re
 from pathlib import Path
 
 import pytest
+from takes import FPS, min_jerk, plateau, rot
+
 from gesturelab.model.gesture import make_gesture
 from gesturelab.model.gst import write_gst
 from gesturelab.simulate.cli import main
 from gesturelab.simulate.render import gl
 from gesturelab.simulate.render.exceptions import GLUnavailableError
-from takes import FPS, min_jerk, plateau, rot
 
 N = 40
 SIZE = ["--size", "160x120", "--blend-grid", "3"]

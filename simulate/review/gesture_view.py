@@ -20,6 +20,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
 from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid
 

@@ -31,6 +31,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+
 from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding

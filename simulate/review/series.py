@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+
 from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid
 

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from gesturelab.model.gesture import Gesture
 
 from ..findings import Finding

@@ -54,31 +54,42 @@ def test_the_sample_library_gives_the_same_json_as_a_local_run(ray_instance, tmp
     assert on_ray[1] == local[1]
 
 
+def _files(folder) -> list[str]:
+    return sorted(p.name for p in folder.iterdir())
+
+
 @pytest.mark.skipif(not MOCAP.is_dir(), reason=f"no motion capture clips in {MOCAP}")
-def test_real_clips_give_the_same_json_as_a_local_run(ray_instance, tmp_path):
+def test_real_clips_give_the_same_json_and_videos_as_a_local_run(ray_instance, tmp_path):
     lib = tmp_path / "mocap"
     for name in CLIP_NAMES:
         (lib / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(MOCAP / name, lib / name)
-    local = _validate_json(tmp_path, "local", str(lib), "--jobs", "2")
-    on_ray = _validate_json(tmp_path, "ray", str(lib), "--ray")
+    small = ["--size", "160x120"]
+    local = _validate_json(tmp_path, "local", str(lib), "--jobs", "2", "--render",
+                           str(tmp_path / "a"), *small)
+    on_ray = _validate_json(tmp_path, "ray", str(lib), "--ray", "--render", str(tmp_path / "b"),
+                            *small)
     assert on_ray == local
     assert json.loads(local[1])["summary"]["takes"] == len(CLIP_NAMES)
+    assert _files(tmp_path / "b") == _files(tmp_path / "a") != []
 
 
 def test_validate_render_and_render_on_ray_write_what_a_local_run_writes(ray_instance, tmp_path):
-    takes = [str(GESTURES / "wave"), str(GESTURES / "b_25" / "sweep_fast_big.gst")]
     small = ["--size", "160x120"]
-    local = _validate_json(tmp_path, "local", *takes, "--render", str(tmp_path / "a"), *small)
-    on_ray = _validate_json(tmp_path, "ray", *takes, "--render", str(tmp_path / "b"), *small,
-                            "--ray")
+    local = _validate_json(tmp_path, "local", str(GESTURES), "--render", str(tmp_path / "a"),
+                           *small)
+    on_ray = _validate_json(tmp_path, "ray", str(GESTURES), "--render", str(tmp_path / "b"),
+                            *small, "--ray")
     assert on_ray == local
+    takes = [str(GESTURES / "wave"), str(GESTURES / "b_25" / "sweep_fast_big.gst")]
     assert main(["render", *takes, "--out", str(tmp_path / "c"), *small, "--ray"]) == 0
-    names = sorted(p.name for p in (tmp_path / "a").iterdir())
-    assert names == ["sweep_fast_big.mp4", "sweep_fast_big.png", "wave.mp4", "wave.png"]
+    names = _files(tmp_path / "a")
+    assert len(names) == 2 * len(list(GESTURES.rglob("*.gst")))
+    assert _files(tmp_path / "b") == names  # no temporary file left
+    assert _files(tmp_path / "c") == ["sweep_fast_big.mp4", "sweep_fast_big.png", "wave.mp4",
+                                      "wave.png"]
     for out in ("b", "c"):
-        assert sorted(p.name for p in (tmp_path / out).iterdir()) == names  # no temporary left
-        for n in names:
+        for n in _files(tmp_path / out):
             assert (tmp_path / out / n).stat().st_size > 1000
 
 

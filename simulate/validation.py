@@ -331,6 +331,10 @@ def validate_paths(paths: Sequence[str | os.PathLike[str]],
                                             map_tasks=map_tasks)
         except TasksInterrupted:
             interrupted = True  # the takes' own verdicts stand; no gesture's is complete
+    # What a directory holds but cannot be read is an unreadable take, in every report.
+    reports = list(reports) + [TakeReport(path=path, error=f"{path}: {why}")
+                               for path, why in found.unreadable]
+    gestures = list(gestures) + [None] * len(found.unreadable)
     return Validation(tuple(reports), tuple(gestures), by_path, found.problems, interrupted)
 
 

@@ -15,6 +15,7 @@ from collections.abc import Callable
 
 from gesturelab.model.exceptions import GestureLabError
 
+from ..escapes import printable
 from ..report import EXIT_BAD_INPUT
 from .streams import stdout_outliving_its_reader
 
@@ -39,7 +40,7 @@ def run_guarded(command: Callable[[argparse.Namespace], int], args: argparse.Nam
         with stdout_outliving_its_reader():
             return command(args)
     except GestureLabError as e:
-        print(f"{prog}: {e}", file=sys.stderr)
+        print(f"{prog}: {printable(str(e))}", file=sys.stderr)  # names from files, escaped
         return EXIT_BAD_INPUT
     except argparse.ArgumentTypeError as e:  # a check of flags only the command can make
         print(f"{prog}: {e}", file=sys.stderr)

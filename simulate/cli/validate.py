@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..escapes import printable
 from ..io import write_text_atomic
 from ..library import discover
 from ..report import EXIT_BAD_INPUT, format_severity_notes, format_summary, format_take
@@ -22,8 +23,8 @@ from .errors import guarded
 from .outputs import refuse_overwrite, refuse_render_over_inputs, run_inputs
 
 
-def add_validate_arguments(p: argparse.ArgumentParser) -> None:
-    """The flags of ``validate``."""
+def add_validate_arguments(p: argparse.ArgumentParser, *, report: bool = True) -> None:
+    """The flags of ``validate`` (``report=False``: without ``--report``, for ``report``)."""
     p.add_argument("paths", nargs="+", metavar="PATH",
                    help=".gst takes, .bvh clips, or directories (searched recursively for both)")
     add_xyzw(p)
@@ -47,6 +48,10 @@ def add_validate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--render", nargs="?", const="renders", default=None, metavar="DIR",
                    help="also write an mp4 preview and a contact sheet per take into DIR "
                    "(default renders/)")
+    if report:
+        from .report import add_report_argument
+
+        add_report_argument(p)
     from .render import add_render_arguments
 
     add_render_arguments(p, paths=False)
@@ -77,13 +82,13 @@ def run_info(args: argparse.Namespace) -> int:
     """Describe each take; 0 when every file reads, 2 otherwise."""
     found = discover(args.paths)
     order = quaternion_order(args)
-    for path, why in found.problems:
-        print(f"gesturelab: {path}: {why}", file=sys.stderr)
-    bad = bool(found.problems)
+    for path, why in found.problems + found.unreadable:
+        print(f"gesturelab: {printable(path)}: {why}", file=sys.stderr)
+    bad = bool(found.problems or found.unreadable)
     for f in found.files:
         r, _ = read_take_report(f, order=order)
         if r.error is not None:
-            print(f"gesturelab: {r.error}", file=sys.stderr)
+            print(f"gesturelab: {printable(r.error)}", file=sys.stderr)
             bad = True
             continue
         print(format_take(r).replace("PASS ", "", 1))
@@ -100,9 +105,13 @@ def run_validate(args: argparse.Namespace) -> int:
     inputs = run_inputs(args.paths, also=[args.profile, args.performer, args.avatar])
     refuse_overwrite({"--json": args.json, "--junit": args.junit}, inputs)
     refuse_render_over_inputs("--render", args.render, inputs)
+    if getattr(args, "report", None) is not None:
+        from .report import refuse_review_over_inputs
+
+        refuse_review_over_inputs(args.report, inputs)
     run = validate_paths(args.paths, validation_options(args), map_tasks=task_map_for(args))
     for path, why in run.problems:
-        print(f"gesturelab: {path}: {why}", file=sys.stderr)
+        print(f"gesturelab: {printable(path)}: {why}", file=sys.stderr)
     if run.interrupted:
         print("gesturelab: interrupted: the takes not checked are reported as such",
               file=sys.stderr)
@@ -118,7 +127,7 @@ def run_validate(args: argparse.Namespace) -> int:
     else:
         for r in reports:
             if r.error is not None:
-                print(f"gesturelab: {r.error}", file=sys.stderr)
+                print(f"gesturelab: {printable(r.error)}", file=sys.stderr)
             print(format_take(r), file=report_to)
         for line in format_severity_notes(reports):
             print(line, file=report_to)
@@ -127,6 +136,10 @@ def run_validate(args: argparse.Namespace) -> int:
         from .render import render_validated
 
         render_validated(list(zip(reports, run.gestures, strict=True)), args, run.profiles)
+    if getattr(args, "report", None) is not None:
+        from .report import write_review
+
+        write_review(args, reports, run.gestures, run.profiles)
     if args.json:
         text = to_json(reports, run.settings)
         if args.json == "-":

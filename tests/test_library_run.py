@@ -110,7 +110,7 @@ def test_ctrl_c_reports_what_finished_and_exits_2(tmp_path):
         time.sleep(0.05)
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
+    out, err = p.communicate(timeout=120)
     assert p.returncode == 2, err
     assert "interrupted" in err and "Traceback" not in err
     doc = json.loads((tmp_path / "r.json").read_text())

@@ -9,8 +9,9 @@ A file named on the command line whose ending no reader claims is read as
 A new format is one module with a function ``read(path, order, data) ->
 TakeRead`` and one :func:`register_reader` call at the bottom of this file.
 ``data`` is the file's content when it was read elsewhere (the driver of a
-``--ray`` run sends each take's bytes, so workers need no shared filesystem),
-else None: read ``path``, which always names the file in messages.
+``--ray`` run sends each take's bytes, so workers need no shared
+filesystem), passed only then: read ``path`` otherwise, which always names
+the file in messages.
 """
 
 from __future__ import annotations
@@ -96,7 +97,8 @@ def read_take(path: str | os.PathLike[str], order: QuaternionOrder = "wxyz",
         GestureLabError: the file cannot be read (the message names file and line).
     """
     p = os.fspath(path)
-    return reader_for(p).read(p, order, data)
+    read = reader_for(p).read
+    return read(p, order) if data is None else read(p, order, data)
 
 
 def _read_gst(path: str, order: QuaternionOrder, data: bytes | None = None) -> TakeRead:

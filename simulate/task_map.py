@@ -3,9 +3,10 @@
 :func:`task_map` turns a backend (:mod:`.executor`: this process, a local
 process pool, Ray) into the :data:`~.validation.TaskMap` that the one
 validation service (:func:`.validation.validate_paths`) runs
-:func:`~.validation.check_take` with. The driver reads each take's bytes just
-before sending it (:class:`~.validation.TakeTask` ``data``), so workers need
-no shared filesystem; files are batched by size on Ray. Each gesture of
+:func:`~.validation.check_take` with. On Ray the driver reads each take's
+bytes just before sending it (:class:`~.validation.TakeTask` ``data``), so
+workers need no shared filesystem, and files are batched by size; local
+workers read the files themselves. Each gesture of
 several takes is a task of its own (its takes, with their findings, and its
 blend grid). Every take gets its result: a task that raised, or whose worker
 died (after Ray's retries, or run again alone in a local pool), is that take's
@@ -20,7 +21,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
 
-from .executor import Backend, Outcome, TasksInterrupted, run_tasks
+from .executor import Backend, Outcome, RayCluster, TasksInterrupted, run_tasks
 from .report import TakeReport
 from .validation import GestureTask, TakeTask, TaskMap, gesture_error
 
@@ -67,8 +68,9 @@ def task_map(backend: Backend) -> TaskMap:
 
     def run(fn: Callable, tasks: Sequence) -> list:
         takes = bool(tasks) and isinstance(tasks[0], TakeTask)
+        remote = isinstance(backend, RayCluster)  # local workers read the files themselves
         if takes:
-            done = run_tasks(fn, tasks, backend, prepare=with_data,
+            done = run_tasks(fn, tasks, backend, prepare=with_data if remote else None,
                              cost=[_size(t.path) for t in tasks])
         else:
             done = run_tasks(fn, tasks, backend, batch=False, label="gestures")

@@ -136,7 +136,8 @@ def checking_humanoid(path: str, profile: Profile, avatar: str | None = None, *,
         GestureLabError: the body cannot be measured from the file.
     """
     if avatar is None and reader_for(path).recorded_body is not None:
-        h, note = performer_humanoid(path, data)
+        # The bytes only when sent: a caller's one-argument stand-in keeps working.
+        h, note = performer_humanoid(path) if data is None else performer_humanoid(path, data)
         return h, (note,)
     return humanoid_for(profile, avatar), ()
 
@@ -152,7 +153,7 @@ def performer_humanoid(path: str, data: bytes | None = None) -> tuple[Humanoid, 
     measure = reader_for(path).recorded_body
     if measure is None:
         raise ValueError(f"{path}: its format does not say the body it was recorded on")
-    body = measure(path, data)
+    body = measure(path) if data is None else measure(path, data)
     h = build_humanoid(body.skeleton(), mass=body.mass, sex=body.sex)  # type: ignore[arg-type]
     arms = ", ".join(f"{k} {v:.3f} m" for k, v in sorted(body.segments.items()))
     return h, (f"checked on the performer's measured body: stature {body.stature:.2f} m, {arms} "

@@ -9,6 +9,7 @@ import time
 
 import pytest
 from executor_tasks import children, die_on_three, double, raise_on_three, slow
+
 from gesturelab.simulate.executor import WORKER_DIED, Local, Outcome, RayCluster, run_tasks
 
 

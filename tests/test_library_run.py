@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 from conftest import GESTURES
 from executor_tasks import children
-from gesturelab.simulate.cli import validate_main
 from test_bvh_body import _scaled
 from test_bvh_synthetic import synthetic_bvh
+
+from gesturelab.simulate.cli import validate_main
 
 
 def mixed_library(root):

@@ -19,6 +19,7 @@ import executor_tasks
 import pytest
 from conftest import GESTURES, MOCAP
 from executor_tasks import processes_titled
+
 from gesturelab.simulate.cli import main, validate_main
 from gesturelab.simulate.executor import WORKER_DIED, Outcome, RayCluster, run_tasks
 from gesturelab.simulate.ray_backend import INSTALL_COMMAND, plan_batches, staged_package

@@ -143,7 +143,8 @@ def render_validated(items, args: argparse.Namespace, profiles=None, backend: st
         return render_reports_on(backend_for(args), [r for r, _ in items], out_dir,
                                  size=tuple(args.size), quality=args.quality,
                                  profile=profiles or None, order=quaternion_order(args),
-                                 avatar=getattr(args, "avatar", None))
+                                 avatar=getattr(args, "avatar", None),
+                                 view=getattr(args, "view", None) or DEFAULT_VIEW)
     return render_reports(items, out_dir, size=tuple(args.size), quality=args.quality,
                           profile=profiles or None,
                           order=quaternion_order(args),

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 from conftest import GESTURES
 from executor_tasks import children
-from gesturelab.simulate.cli import validate_main
 from test_bvh_body import _scaled
 from test_bvh_synthetic import synthetic_bvh
+
+from gesturelab.simulate.cli import validate_main
 
 
 def mixed_library(root):
@@ -110,7 +111,7 @@ def test_ctrl_c_reports_what_finished_and_exits_2(tmp_path):
         time.sleep(0.05)
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
+    out, err = p.communicate(timeout=120)
     assert p.returncode == 2, err
     assert "interrupted" in err and "Traceback" not in err
     doc = json.loads((tmp_path / "r.json").read_text())

@@ -20,6 +20,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
 from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid
 
@@ -104,17 +105,19 @@ class BlendMap:
         """The failing blends (recorded takes excluded), in grid order."""
         return [c for c in self.cells if c.verdict == "fail" and c.recorded is None]
 
-    def cell_of(self, finding: Finding) -> BlendCell | None:
-        """The blend where a ``blend`` finding is worst (its worst value is that blend's).
+    def worst_of(self, finding: Finding) -> tuple[BlendCell, Finding] | None:
+        """The blend where a ``blend`` finding is worst, and that blend's own finding.
 
-        Matched on the place and the worst value: the finding's frames are
-        those of the take it is reported on (mapped through the time
-        alignment), not the blend's.
+        A ``blend`` finding carries the worst value of its region and the place
+        (``where``) of the sampled blend's finding it came from; its frames are
+        the take's it is reported on, the blend's finding has the blend's frames.
         """
         for c in self.cells:
+            if c.recorded is not None:
+                continue
             for f in c.findings:
-                if f.where == finding.where and f.value == finding.value:
-                    return c
+                if f.severity == "error" and f.where == finding.where and f.value == finding.value:
+                    return c, f
         return None
 
 

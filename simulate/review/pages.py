@@ -52,6 +52,7 @@ class TakeEntry:
         rows: its table of measures (``SeriesRow`` dicts), nearest their limits first.
         blend_videos: finding index -> the blend where that ``blend`` finding is worst.
         blend_pages: finding index -> that blend's page.
+        blend_findings: finding index -> that blend's own finding (the blend's frames).
         problems: what could not be made for it (its video, its plots), and why.
     """
 
@@ -65,6 +66,7 @@ class TakeEntry:
     rows: tuple[dict[str, Any], ...] = ()
     blend_videos: dict[int, VideoRef] = field(default_factory=dict)
     blend_pages: dict[int, str] = field(default_factory=dict)
+    blend_findings: dict[int, Finding] = field(default_factory=dict)
     problems: tuple[str, ...] = ()
 
     @property
@@ -223,10 +225,12 @@ def _timeline(vid: str, v: VideoRef, findings: Sequence[tuple[int, Finding]]) ->
             f'{"".join(spans)}<div class="playhead"></div></div>')
 
 
-def _finding_item(k: int, f: Finding, vid: str | None, extra: str = "") -> str:
+def _finding_item(k: int, f: Finding, vid: str | None, extra: str = "", *,
+                  anchor: bool = True) -> str:
     data = (f' data-video="{e(vid)}" data-first="{f.first_frame}" data-last="{f.last_frame}"'
             if vid else "")
-    return (f'<li id="finding-{k}" class="finding {e(f.severity)}" tabindex="0"{data}>'
+    ident = f' id="finding-{k}"' if anchor else ""
+    return (f'<li{ident} class="finding {e(f.severity)}" tabindex="0"{data}>'
             f'<span class="check">{e(f.check)}</span>{e(f.message)} '
             f'<span class="frames">[{e(f.severity)}, {e(f.where)}, frames {e(f.frames)}]'
             f'</span>{extra}</li>')
@@ -261,7 +265,7 @@ def take_page(x: TakeEntry) -> str:
         return _page(f"take {x.stem}", head + f'<p class="verdict unreadable">unreadable</p>'
                      f'<p>{e(r.error)}</p>', crumbs=crumbs)
     left = [f'<p class="problem">{e(p)}</p>' for p in x.problems]
-    own = [(k, f) for k, f in enumerate(r.findings) if k not in x.blend_videos]
+    own = list(enumerate(r.findings))
     if x.video is not None:
         left.append(_video("take-video", x.video))
         left.append(_timeline("take-video", x.video, own))
@@ -274,19 +278,19 @@ def take_page(x: TakeEntry) -> str:
         vid = f"blend-video-{k}"
         link = x.blend_pages.get(k)
         more = f' (<a href="{e(link)}">its page</a>)' if link else ""
+        theirs = x.blend_findings.get(k)
         left.append(f"<h2>{e(v.label)}{more}</h2>")
         left.append(_video(vid, v))
-        left.append(_timeline(vid, v, [(k, r.findings[k])]))
+        if theirs is not None:
+            left.append(_timeline(vid, v, [(k, theirs)]))
+            left.append(f'<ul class="findings">{_finding_item(k, theirs, vid, anchor=False)}</ul>')
     right = ["<h2>Findings</h2>"]
     if r.findings:
         right.append('<ul class="findings">')
         for k, f in enumerate(r.findings):
-            if k in x.blend_videos:
-                right.append(_finding_item(k, f, f"blend-video-{k}",
-                                           ' <span class="muted">(plays the blend where it is '
-                                           'worst)</span>'))
-            else:
-                right.append(_finding_item(k, f, "take-video" if x.video else None))
+            extra = (' <span class="muted">(these frames of this take are where the blend '
+                     'fails; that blend plays on the left)</span>' if k in x.blend_videos else "")
+            right.append(_finding_item(k, f, "take-video" if x.video else None, extra))
         right.append("</ul>")
     else:
         right.append("<p>No findings: every check passes.</p>")

@@ -52,3 +52,17 @@ def humanoid_loa1():
     from gesturelab.model.skeleton import default_skeleton
 
     return build_humanoid(default_skeleton(1))
+
+
+@pytest.fixture(scope="session")
+def needs_gl() -> None:
+    """Skip, with the reason, where no offscreen OpenGL backend works here."""
+    from gesturelab.simulate.render import gl
+    from gesturelab.simulate.render.exceptions import GLUnavailableError
+
+    try:
+        why = gl.probe_backend(gl.choose_backend())
+    except GLUnavailableError as e:
+        why = str(e)
+    if why is not None:
+        pytest.skip(f"no offscreen OpenGL: {why}")

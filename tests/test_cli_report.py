@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import shutil
 
-import pytest
 from conftest import GESTURES
 from gesturelab.simulate.cli import main, validate_main
 
@@ -28,18 +27,6 @@ def test_no_note_with_the_default_severities(capsys):
     assert validate_main([str(GESTURES / "b_25" / "sweep_slow_big.gst")]) == 0
     assert "note: [" not in capsys.readouterr().out
 
-
-@pytest.fixture
-def needs_gl():
-    from gesturelab.simulate.render import gl
-    from gesturelab.simulate.render.exceptions import GLUnavailableError
-
-    try:
-        why = gl.probe_backend(gl.choose_backend())
-    except GLUnavailableError as e:
-        why = str(e)
-    if why is not None:
-        pytest.skip(f"no offscreen OpenGL: {why}")
 
 
 def test_blend_render_prints_the_findings_not_just_the_verdict(tmp_path, capsys, needs_gl):

@@ -32,14 +32,7 @@ def library(tmp_path_factory):
     return d
 
 
-@pytest.fixture(scope="module", autouse=True)
-def needs_gl():
-    try:
-        why = gl.probe_backend(gl.choose_backend())
-    except GLUnavailableError as e:
-        why = str(e)
-    if why is not None:
-        pytest.skip(f"no offscreen OpenGL: {why}")
+pytestmark = pytest.mark.usefixtures("needs_gl")
 
 
 def test_a_passing_take_gives_an_mp4_a_sheet_and_exit_0(library, tmp_path, capsys):

@@ -12,21 +12,12 @@ from takes import FPS, min_jerk, plateau, rot
 from gesturelab.model.gesture import make_gesture
 from gesturelab.model.gst import write_gst
 from gesturelab.simulate.cli import main
-from gesturelab.simulate.render import gl
-from gesturelab.simulate.render.exceptions import GLUnavailableError
 
 N = 40
 SIZE = ["--size", "160x120", "--blend-grid", "3"]
 
 
-@pytest.fixture(scope="module", autouse=True)
-def needs_gl():
-    try:
-        why = gl.probe_backend(gl.choose_backend())
-    except GLUnavailableError as e:
-        why = str(e)
-    if why is not None:
-        pytest.skip(f"no offscreen OpenGL: {why}")
+pytestmark = pytest.mark.usefixtures("needs_gl")
 
 
 def _lift(size: float, amplitude: float):

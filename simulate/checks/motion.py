@@ -110,7 +110,8 @@ def _vector_slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
     return out / np.linalg.norm(out, axis=-1, keepdims=True)
 
 
-def spike_excursions(q: np.ndarray, max_frames: int, ratio: float) -> np.ndarray:
+def spike_excursions(q: np.ndarray, max_frames: int, ratio: float,
+                     context_frames: int = 1) -> np.ndarray:
     """How far each frame jumps away from its surroundings and back [deg], shape (frames,).
 
     ``q`` is a series of unit quaternions (T, 4) or of unit vectors (T, 3)
@@ -118,8 +119,10 @@ def spike_excursions(q: np.ndarray, max_frames: int, ratio: float) -> np.ndarray
     ``max_frames`` frames, the excursion of a frame is its angle from the slerp
     between the frames just before and just after the window. It counts only
     when the window's largest excursion is ``ratio`` times larger than both the
-    chord between those two frames and the one-frame steps just outside the
-    window (a jump and a return far beyond what the neighbours show).
+    chord between those two frames and every one-frame step in the
+    ``context_frames`` frames just outside the window on either side (a jump
+    and a return far beyond what the neighbours show: an isolated glitch, not
+    one turn of a motion that flaps back and forth as fast all around it).
     """
     vectors = q.shape[-1] == 3
     angle = _vector_angle if vectors else quat.angle_between
@@ -130,14 +133,18 @@ def spike_excursions(q: np.ndarray, max_frames: int, ratio: float) -> np.ndarray
     f = q.shape[0]
     out = np.zeros(f)
     steps = angle(q[1:], q[:-1])  # steps[i]: frame i -> i+1
+    c = max(1, int(context_frames))
+    # around[k]: the largest step of steps[k - c .. k - 1] (zero beyond the take), so
+    # the steps into frame b are around[b] and those out of frame e around[e + c].
+    around = np.lib.stride_tricks.sliding_window_view(
+        np.concatenate([np.zeros(c), steps, np.zeros(c)]), c).max(axis=1)
     for length in range(1, max_frames + 1):
         b = np.arange(1, f - length) - 1  # frame before the window
         e = b + length + 1  # frame after
         if b.size == 0:
             continue
         chord = angle(q[b], q[e])
-        before = np.where(b > 0, steps[np.maximum(b - 1, 0)], 0.0)
-        after = np.where(e < f - 1, steps[np.minimum(e, f - 2)], 0.0)
+        before, after = around[b], around[e + c]
         dev = np.stack([angle(q[b + k], between(q[b], q[e], k / (length + 1)))
                         for k in range(1, length + 1)])  # (length, windows)
         excursion = dev.max(axis=0)
@@ -151,12 +158,17 @@ def spike_excursions(q: np.ndarray, max_frames: int, ratio: float) -> np.ndarray
 def check_spikes(g: Gesture, settings: Mapping) -> list[Finding]:
     """Sensor glitches: a joint that jumps away and comes back within a few frames.
 
-    Where the segment points (its direction) and the twist about its long axis
-    are looked at apart: a glitch of the twist alone is invisible in the segment's
+    A glitch is isolated: the motion within ``isolation_s`` either side of it
+    is calm (a hand waved back and forth several times a second reverses as
+    far every few frames, and is motion, not a glitch). Where the segment
+    points (its direction) and the twist about its long axis are looked at apart: a glitch of the twist alone is invisible in the segment's
     direction and common in real capture, so it has its own severity.
     """
     out: list[Finding] = []
     limit = float(settings["min_excursion_deg"])
+    # The neighbourhood that must stay calm, in seconds: the same stretch of motion
+    # whatever rate the take was recorded or resampled at.
+    context = max(1, int(round(float(settings["isolation_s"]) * g.framerate)))
     for j, name in enumerate(g.joints):
         axis = long_axis(name)
         direction = quat.rotate(g.rotations[:, j], axis)
@@ -165,7 +177,7 @@ def check_spikes(g: Gesture, settings: Mapping) -> list[Finding]:
         for what, series, sev in (("", direction, settings["severity"]),
                                   ("twist ", twist_q, settings["twist_severity"])):
             exc = spike_excursions(series, int(settings["max_frames"]),
-                                   float(settings["reversal_ratio"]))
+                                   float(settings["reversal_ratio"]), context)
             for a, b in frame_ranges(exc >= limit):
                 w = a + int(np.argmax(exc[a:b + 1]))
                 out.append(Finding(
@@ -194,4 +206,5 @@ SPIKE = register(Check(
             "sign flips never count); a glitch of the twist alone, invisible in where the segment "
             "points, only warns"),
     settings={"max_frames": Setting("integer", lo=1, hi=25, unit="frames"),
-              "reversal_ratio": Setting(lo=1.0, hi=100.0)}))
+              "reversal_ratio": Setting(lo=1.0, hi=100.0),
+              "isolation_s": Setting(lo=0.0, hi=1.0, unit="s")}))

@@ -83,6 +83,13 @@ def check_torques(torque: JointTorques, humanoid: Humanoid, settings: Mapping,
                   joints: tuple[str, ...] | None = None) -> list[Finding]:
     """Runs of frames where a joint's torque magnitude exceeds its limit.
 
+    The shoulder girdle's joints (sterno- and acromioclavicular) have
+    ``girdle_severity``: in the serial chain every moment the arm needs passes
+    through them, the shoulder's own plus its force on the clavicle's lever,
+    while in the body the strongest shoulder muscles (pectoralis major,
+    latissimus dorsi) run from the trunk to the humerus past the girdle; no
+    source gives a girdle capacity to compare that sum with (hanim.md 4.1).
+
     Args:
         torque: the take's inverse-dynamics torques (:func:`playback.play`).
         joints: the joints to check (default: every modelled joint but the root).
@@ -94,9 +101,15 @@ def check_torques(torque: JointTorques, humanoid: Humanoid, settings: Mapping,
         if j not in limits:
             continue
 
-        def message(worst, lim, f0, f1, w, j=j):
-            return f"{j} needs {worst:.0f} N m at {span(f0, f1)} (limit {lim:.0f} N m for {who})"
-        out += findings_over("torque", settings["severity"], j, mag, limits[j], "N m", message)
+        girdle = torque_group(j) == "girdle"
+        note = ("; the girdle's torque in this serial chain is the shoulder's plus the "
+                "clavicle's lever, too unreliable to judge" if girdle else "")
+
+        def message(worst, lim, f0, f1, w, j=j, note=note):
+            return (f"{j} needs {worst:.0f} N m at {span(f0, f1)} (limit {lim:.0f} N m for "
+                    f"{who}{note})")
+        severity = settings["girdle_severity"] if girdle else settings["severity"]
+        out += findings_over("torque", severity, j, mag, limits[j], "N m", message)
     return out
 
 

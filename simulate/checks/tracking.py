@@ -20,7 +20,7 @@ against 20 steps).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -93,6 +93,10 @@ def tracking_model(humanoid: Humanoid, joints: tuple[str, ...], limits: Mapping[
         model_cache.save(key, model)
     return model
 
+
+#: A lag counts as caused by the torque limit when a motor saturated this many
+#: frames before it or during it (a clamped push shows as a lag a few frames later).
+SATURATION_LEAD_FRAMES = 5
 
 _MODELS: dict[tuple, tuple[mujoco.MjModel, mujoco.MjData]] = {}
 
@@ -183,6 +187,15 @@ def check_tracking(result: TrackingResult, settings: Mapping,
                    glitches: Mapping[str, list[tuple[int, int]]] | None = None) -> list[Finding]:
     """Runs of frames where the simulated body falls behind the take.
 
+    A lag is the physics proof only where the motors were at their human torque
+    limit in it (or in the :data:`SATURATION_LEAD_FRAMES` frames before): then
+    the take needs more than a person's strength, and the finding has
+    ``severity``. A lag with every motor below its limit is the controller's (a
+    feed-forward from smoothed dynamics and an impedance sampled once a frame
+    miss part of a hand flapped several times a second), not the body's, so it
+    has ``unsaturated_severity``; how fast and how abruptly a joint moves is
+    judged by ``angular_velocity`` and ``spike``.
+
     Args:
         glitches: per joint, frame ranges already reported as ``spike``: no body
             follows a sensor glitch, and saying so again would report one defect
@@ -196,12 +209,18 @@ def check_tracking(result: TrackingResult, settings: Mapping,
             err[a:b + 4] = 0.0
         sat = result.saturated[:, i]
 
-        def message(worst, lim, f0, f1, w, j=j, sat=sat):
-            why = ("its muscles are at their torque limit" if sat[max(0, f0 - 5):f1 + 1].any()
-                   else "the motion is too abrupt to follow")
+        def strained(f0: int, f1: int, sat=sat) -> bool:
+            return bool(sat[max(0, f0 - SATURATION_LEAD_FRAMES):f1 + 1].any())
+
+        def message(worst, lim, f0, f1, w, j=j):
+            why = ("its muscles are at their torque limit" if strained(f0, f1) else
+                   "the motion is too abrupt for the tracking controller, with torque to "
+                   "spare: not a strength limit")
             return (f"{j} cannot follow the take: {worst:.0f} deg behind at {span(f0, f1)} "
                     f"(limit {lim:.0f} deg; {why})")
-        out += findings_over("tracking", settings["severity"], j, err, limit, "deg", message)
+        for f in findings_over("tracking", settings["severity"], j, err, limit, "deg", message):
+            out.append(f if strained(f.first_frame, f.last_frame)
+                       else replace(f, severity=settings["unsaturated_severity"]))
     return out
 
 

@@ -5,7 +5,7 @@ import pytest
 
 from gesturelab.model.humanoid import build_humanoid
 from gesturelab.simulate.checks.torque import check_torques, torque_limits
-from gesturelab.simulate.checks.tracking import check_tracking, simulate_tracking
+from gesturelab.simulate.checks.tracking import TrackingResult, check_tracking, simulate_tracking
 from gesturelab.simulate.playback import play
 from gesturelab.simulate.settings import default_profile
 
@@ -140,3 +140,17 @@ def test_playback_torques_are_mujocos_inverse_dynamics(humanoid):
     finally:
         m.opt.disableflags = flags
     assert np.abs(pb.torque.magnitude).max() > 10.0  # the take does load the shoulder
+
+
+def test_a_lag_with_torque_to_spare_warns_a_lag_at_the_limit_fails(humanoid):
+    """The physics proof is strength: a lag with every motor below its limit is the controller's."""
+    err = np.zeros((60, 1))
+    err[30:33, 0] = 15.0
+    free = TrackingResult(("r_wrist",), err, np.zeros((60, 1), bool), 236)
+    (f,) = check_tracking(free, P["tracking"])
+    assert (f.severity, f.where, f.first_frame, f.last_frame) == ("warning", "r_wrist", 30, 32)
+    assert "torque to spare" in f.message
+    sat = np.zeros((60, 1), bool)
+    sat[27, 0] = True  # saturated just before the lag
+    (f,) = check_tracking(TrackingResult(("r_wrist",), err, sat, 236), P["tracking"])
+    assert f.severity == "error" and "its muscles are at their torque limit" in f.message

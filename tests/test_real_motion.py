@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from gesturelab.simulate.cli import validate_main
@@ -22,22 +23,15 @@ needs_mocap = pytest.mark.skipif(not CLIPS, reason=f"no motion capture clips in 
 #: file's own shoulder and hand rotations, frames 70-104 at 50 Hz; see
 #: tests/test_bvh_twist.py). That is a capture artefact, and it is found.
 KNOWN_DEFECTS = {"cmu_daz_05_14": ({"r_shoulder", "r_elbow", "r_wrist"}, 70, 104)}
-#: False alarms issue #11 has not resolved yet: errors on real clips that no video
-#: shows to be a defect. They are listed so that this test fails both when a new one
-#: appears and when one of them is fixed (then remove it here). (check, joint) pairs:
-#: - the wrist spikes and tracking errors of the angry and childish waves: hands that
-#:   flap 30-40 deg in one 30 fps frame and back (both hands at once in byebye_angry);
-#:   the spike and tracking checks' thresholds, not the importer, decide these.
-#: - bye_childish: the right clavicle needs 107 N m for three frames (limit 90).
-OPEN_FALSE_ALARMS = {
-    "dataset-1_bye_angry_001": {("tracking", "r_wrist")},
-    "dataset-1_byebye_angry_001": {("spike", "l_wrist"), ("spike", "r_wrist"),
-                                   ("tracking", "l_wrist"), ("tracking", "r_wrist")},
-    "dataset-1_byebye_childish_001": {("spike", "l_wrist"), ("tracking", "l_wrist"),
-                                      ("tracking", "r_wrist")},
-    "dataset-1_bye_childish_001": {("torque", "r_sternoclavicular"),
-                                   ("torque", "r_acromioclavicular")},
-}
+#: Errors on real clips that no video shows to be a defect: none. The last four
+#: (issue #11) were the checks' own assumptions, not the performers':
+#: - the angry and childish waves flap the hands 20-40 deg at every 30 fps frame,
+#:   a reversal every 2-4 frames: not an isolated glitch (``[spike] isolation_s``);
+#: - their wrists' tracking lag (10-17 deg) came with every motor below its torque
+#:   limit (at most 12 of 20 N m): the controller's lag, not strength, so a warning;
+#: - bye_childish's clavicle needs 107 N m where the shoulder needs 83: the serial
+#:   chain's sum, with no source for a girdle capacity, so a warning.
+OPEN_FALSE_ALARMS: dict[str, set[tuple[str, str]]] = {}
 
 
 @pytest.fixture(scope="module")
@@ -78,6 +72,46 @@ def test_the_open_false_alarms_are_exactly_those_listed(report):
         if pairs and take["name"] not in KNOWN_DEFECTS:
             found[take["name"]] = pairs
     assert found == OPEN_FALSE_ALARMS
+
+
+@needs_mocap
+def test_what_no_longer_fails_is_still_reported(report):
+    """The lags and the girdle torque are warnings now, not gone."""
+    takes = {t["name"]: t for t in report["takes"]}
+    for name, check, joint in (("dataset-1_bye_angry_001", "tracking", "r_wrist"),
+                               ("dataset-1_bye_childish_001", "torque", "r_sternoclavicular")):
+        assert any((f["check"], f["where"], f["severity"]) == (check, joint, "warning")
+                   for f in takes[name]["findings"]), (name, check, joint)
+
+
+@needs_mocap
+def test_a_flapping_wave_is_no_glitch_but_a_glitch_in_it_is():
+    """The angry wave's hands reverse 20-40 deg every few frames: motion, not a glitch.
+
+    Judged with only the one step either side (``isolation_s`` 0, the old rule),
+    the same hands are glitches; a 2-frame 40 deg jump where the take is calm is
+    a glitch with either rule.
+    """
+    from gesturelab.capture.bvh import bvh_to_gesture
+    from gesturelab.model import quaternion as quat
+    from gesturelab.model.gesture import make_gesture
+    from gesturelab.simulate.checks.motion import check_spikes
+    from gesturelab.simulate.settings import default_profile
+
+    spike = dict(default_profile()["spike"])
+    g = bvh_to_gesture(MOCAP / "bandai_namco" / "dataset-1_byebye_angry_001.bvh")
+
+    def glitches(take, **over):
+        return {f.where for f in check_spikes(take, spike | over) if f.severity == "error"}
+
+    assert glitches(g) == set()
+    assert glitches(g, isolation_s=0.0) == {"l_wrist", "r_wrist"}
+    rot = g.rotations.copy()
+    k = g.joints.index("r_shoulder")
+    rot[5:7, k] = quat.multiply(rot[5:7, k], quat.from_axis_angle(
+        np.array([0.0, 0.0, 1.0]), np.radians(40.0)))
+    bad = make_gesture(g.name, {}, g.framerate, g.joints, rot)
+    assert glitches(bad) == {"r_shoulder"}
 
 
 @needs_mocap

@@ -202,8 +202,8 @@ ANGULAR_VELOCITY = register(Check(
     settings={"smoothing_frames": Setting("integer", lo=1, hi=51, unit="frames")}))
 SPIKE = register(Check(
     name="spike", run=_run_spikes, order=30,
-    summary=("a sensor glitch: a joint that jumps away and comes back within a few frames (q to -q "
-            "sign flips never count); a glitch of the twist alone, invisible in where the segment "
+    summary=("a sensor glitch: a joint that jumps away and comes back within a few frames while "
+            "the motion around it is calm (q to -q sign flips never count); a glitch of the twist alone, invisible in where the segment "
             "points, only warns"),
     settings={"max_frames": Setting("integer", lo=1, hi=25, unit="frames"),
               "reversal_ratio": Setting(lo=1.0, hi=100.0),

@@ -235,5 +235,6 @@ def _run(ctx: TakeContext) -> list[Finding]:
 CHECK = register(Check(
     name="tracking", run=_run, order=90, needs=frozenset({"tracking", "dynamics"}),
     summary=("the physics proof: the humanoid driven in forward simulation by motors no stronger "
-            "than a person's, with human-like stiffness and damping, falls behind the take"),
+            "than a person's, with human-like stiffness and damping, falls behind the take (a lag "
+            "with every motor below its limit only warns)"),
     settings={"steps_per_frame": Setting("integer", lo=1, hi=50)}))

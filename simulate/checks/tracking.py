@@ -94,6 +94,8 @@ def tracking_model(humanoid: Humanoid, joints: tuple[str, ...], limits: Mapping[
     return model
 
 
+#: Joints (without side prefix) that move only the hand.
+HAND_JOINTS = frozenset({"wrist", "radiocarpal"})
 #: A lag counts as caused by the torque limit when a motor saturated this many
 #: frames before it or during it (a clamped push shows as a lag a few frames later).
 SATURATION_LEAD_FRAMES = 5
@@ -187,14 +189,16 @@ def check_tracking(result: TrackingResult, settings: Mapping,
                    glitches: Mapping[str, list[tuple[int, int]]] | None = None) -> list[Finding]:
     """Runs of frames where the simulated body falls behind the take.
 
-    A lag is the physics proof only where the motors were at their human torque
-    limit in it (or in the :data:`SATURATION_LEAD_FRAMES` frames before): then
-    the take needs more than a person's strength, and the finding has
-    ``severity``. A lag with every motor below its limit is the controller's (a
-    feed-forward from smoothed dynamics and an impedance sampled once a frame
-    miss part of a hand flapped several times a second), not the body's, so it
-    has ``unsaturated_severity``; how fast and how abruptly a joint moves is
-    judged by ``angular_velocity`` and ``spike``.
+    A lag has ``severity``, but at the wrist (:data:`HAND_JOINTS`) only where
+    a motor was at its human torque limit in it (or in the
+    :data:`SATURATION_LEAD_FRAMES` frames before): a hand flapped several times
+    a second with torque to spare (real waves: at most 12 of the wrist's 20 N m)
+    lags because the controller's feed-forward comes from dynamics smoothed
+    over 0.18 s and its impedance is sampled once a frame, not because of the
+    body; and the wrist is where capture is least reliable (issue #11). That
+    lag has ``unsaturated_hand_severity``. At the shoulder and elbow a lag
+    with torque to spare stays an error: it is how a take played several times
+    too fast is caught where the smoothed torques stay below the limits.
 
     Args:
         glitches: per joint, frame ranges already reported as ``spike``: no body
@@ -218,9 +222,10 @@ def check_tracking(result: TrackingResult, settings: Mapping,
                    "spare: not a strength limit")
             return (f"{j} cannot follow the take: {worst:.0f} deg behind at {span(f0, f1)} "
                     f"(limit {lim:.0f} deg; {why})")
+        hand = j[2:] in HAND_JOINTS
         for f in findings_over("tracking", settings["severity"], j, err, limit, "deg", message):
-            out.append(f if strained(f.first_frame, f.last_frame)
-                       else replace(f, severity=settings["unsaturated_severity"]))
+            out.append(f if not hand or strained(f.first_frame, f.last_frame)
+                       else replace(f, severity=settings["unsaturated_hand_severity"]))
     return out
 
 
@@ -235,6 +240,6 @@ def _run(ctx: TakeContext) -> list[Finding]:
 CHECK = register(Check(
     name="tracking", run=_run, order=90, needs=frozenset({"tracking", "dynamics"}),
     summary=("the physics proof: the humanoid driven in forward simulation by motors no stronger "
-            "than a person's, with human-like stiffness and damping, falls behind the take (a lag "
-            "with every motor below its limit only warns)"),
+            "than a person's, with human-like stiffness and damping, falls behind the take (a wrist "
+            "lag with its motors below their limit only warns)"),
     settings={"steps_per_frame": Setting("integer", lo=1, hi=50)}))

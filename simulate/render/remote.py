@@ -27,6 +27,7 @@ from .batch import DEFAULT_SIZE, RenderedTake
 from .exceptions import RenderError
 from .names import output_path, output_stems
 from .video import temporary_path
+from .views import DEFAULT_VIEW, ViewName, check_view
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,7 @@ class RenderJob:
         size: (width, height) [px].
         quality: ``fast`` or ``high``.
         data: the file's bytes (filled on the driver just before sending).
+        view: ``front``, ``side`` or ``both`` (:mod:`.views`).
     """
 
     path: str
@@ -55,6 +57,7 @@ class RenderJob:
     size: tuple[int, int]
     quality: str
     data: bytes | None = None
+    view: str = DEFAULT_VIEW
 
 
 @dataclass(frozen=True)
@@ -86,7 +89,8 @@ def render_job(job: RenderJob) -> RenderedFiles:
     with tempfile.TemporaryDirectory(prefix="gesturelab-render-") as tmp:
         done = render_take(g, humanoid, job.findings, video=Path(tmp) / "take.mp4",
                            sheet=Path(tmp) / "take.png", layout=layout_for(*job.size),
-                           quality=quality(job.quality), verdict=job.verdict, take=job.path)
+                           quality=quality(job.quality), verdict=job.verdict, take=job.path,
+                           view=check_view(job.view))
         return RenderedFiles(done.video.read_bytes(), done.sheet.read_bytes(), done.frames,
                              done.seconds)
 
@@ -112,7 +116,8 @@ def render_reports_on(backend: Backend, reports: Sequence[TakeReport],
                       size: tuple[int, int] = DEFAULT_SIZE, quality: str = "fast",
                       profile: Profile | Mapping[str, Profile] | None = None,
                       order: QuaternionOrder = "wxyz", avatar: str | None = None,
-                      stream: TextIO | None = None) -> list[RenderedTake]:
+                      stream: TextIO | None = None,
+                      view: ViewName = DEFAULT_VIEW) -> list[RenderedTake]:
     """Render every readable take of a validation run on ``backend`` into ``out_dir``.
 
     The same files, under the same names, as :func:`.batch.render_reports`.
@@ -120,7 +125,7 @@ def render_reports_on(backend: Backend, reports: Sequence[TakeReport],
     Args:
         backend: where the tasks run.
         reports: the validated takes (unreadable ones are skipped).
-        out_dir, size, quality, profile, order, avatar: as :func:`.batch.render_reports`.
+        out_dir, size, quality, profile, order, avatar, view: as :func:`.batch.render_reports`.
         stream: where the progress line and the failed takes' errors go (default stderr).
 
     Returns:
@@ -136,6 +141,7 @@ def render_reports_on(backend: Backend, reports: Sequence[TakeReport],
 
     layout_for(*size)  # a bad size or quality fails before any work
     quality_named(quality)
+    check_view(view)
     todo = [r for r in reports if r.error is None]
     if not todo:
         return []
@@ -145,7 +151,7 @@ def render_reports_on(backend: Backend, reports: Sequence[TakeReport],
     for r in todo:
         prof = profile.get(r.path, default) if isinstance(profile, Mapping) else default
         jobs.append(RenderJob(r.path, r.findings, r.verdict, order, prof.to_dict(), prof.sources,
-                              avatar, (int(size[0]), int(size[1])), quality))
+                              avatar, (int(size[0]), int(size[1])), quality, view=view))
     stems = output_stems([r.path for r in todo])
     run = run_tasks(render_job, jobs, backend, prepare=_with_data,
                     batch=False, label="videos", stream=stream)

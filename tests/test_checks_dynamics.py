@@ -2,14 +2,13 @@
 
 import numpy as np
 import pytest
+from takes import min_jerk, rot, take
 
 from gesturelab.model.humanoid import build_humanoid
 from gesturelab.simulate.checks.torque import check_torques, torque_limits
 from gesturelab.simulate.checks.tracking import TrackingResult, check_tracking, simulate_tracking
 from gesturelab.simulate.playback import play
 from gesturelab.simulate.settings import default_profile
-
-from takes import min_jerk, rot, take
 
 P = default_profile()
 N = 100

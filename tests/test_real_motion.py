@@ -10,10 +10,9 @@ import json
 
 import numpy as np
 import pytest
+from conftest import MOCAP
 
 from gesturelab.simulate.cli import validate_main
-
-from conftest import MOCAP
 
 CLIPS = sorted(MOCAP.rglob("*.bvh")) if MOCAP.is_dir() else []
 needs_mocap = pytest.mark.skipif(not CLIPS, reason=f"no motion capture clips in {MOCAP}")
@@ -57,7 +56,8 @@ def test_real_people_raise_no_error_but_the_known_capture_defect(report):
             joints, first, last = KNOWN_DEFECTS[take["name"]]
             assert errors, "the defect must be found"
             for f in errors:
-                assert f["where"] in joints and first <= f["first_frame"] <= f["last_frame"] <= last, f
+                assert f["where"] in joints, f
+                assert first <= f["first_frame"] <= f["last_frame"] <= last, f
             continue
         if take["name"] in OPEN_FALSE_ALARMS:
             continue

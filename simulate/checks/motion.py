@@ -15,8 +15,8 @@ from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import Gesture
 
 from ..findings import Finding
-from .ranges import findings_over, frame_ranges, span
 from ..settings import Setting
+from .ranges import findings_over, frame_ranges, span
 from .registry import Check, TakeContext, register
 
 DOWN = np.array([0.0, -1.0, 0.0])
@@ -161,8 +161,9 @@ def check_spikes(g: Gesture, settings: Mapping) -> list[Finding]:
     A glitch is isolated: the motion within ``isolation_s`` either side of it
     is calm (a hand waved back and forth several times a second reverses as
     far every few frames, and is motion, not a glitch). Where the segment
-    points (its direction) and the twist about its long axis are looked at apart: a glitch of the twist alone is invisible in the segment's
-    direction and common in real capture, so it has its own severity.
+    points (its direction) and the twist about its long axis are looked at
+    apart: a glitch of the twist alone is invisible in the segment's direction
+    and common in real capture, so it has its own severity.
     """
     out: list[Finding] = []
     limit = float(settings["min_excursion_deg"])
@@ -203,8 +204,8 @@ ANGULAR_VELOCITY = register(Check(
 SPIKE = register(Check(
     name="spike", run=_run_spikes, order=30,
     summary=("a sensor glitch: a joint that jumps away and comes back within a few frames while "
-            "the motion around it is calm (q to -q sign flips never count); a glitch of the twist alone, invisible in where the segment "
-            "points, only warns"),
+             "the motion around it is calm (q to -q sign flips never count); a glitch of the "
+             "twist alone, invisible in where the segment points, only warns"),
     settings={"max_frames": Setting("integer", lo=1, hi=25, unit="frames"),
               "reversal_ratio": Setting(lo=1.0, hi=100.0),
               "isolation_s": Setting(lo=0.0, hi=1.0, unit="s")}))

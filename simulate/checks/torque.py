@@ -18,8 +18,8 @@ from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
 from ..playback import JointTorques
-from .ranges import findings_over, span
 from ..settings import Setting
+from .ranges import findings_over, span
 from .registry import Check, TakeContext, register
 
 _SPINE = {"sacroiliac", "vl5", "vl3", "vl1", "vt10", "vt6", "vt1"}

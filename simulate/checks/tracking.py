@@ -32,10 +32,10 @@ from gesturelab.model.humanoid import Humanoid, build_humanoid
 
 from ..findings import Finding
 from ..playback import JointTorques
-from .ranges import findings_over, span
-from .torque import torque_limits
 from ..settings import Setting
+from .ranges import findings_over, span
 from .registry import Check, TakeContext, register
+from .torque import torque_limits
 
 
 @dataclass(frozen=True)
@@ -150,7 +150,8 @@ def simulate_tracking(g: Gesture, humanoid: Humanoid, feedforward: JointTorques,
     full = humanoid.model
     moved = {}
     for j in joints:
-        moved[j] = float(full.body_subtreemass[humanoid.body_id(humanoid.skeleton.joint(j).segment)])
+        body = humanoid.body_id(humanoid.skeleton.joint(j).segment)
+        moved[j] = float(full.body_subtreemass[body])
     damping = {j: float(settings["damping_nms_per_rad_kg"]) * moved[j] for j in joints}
     stiff = np.repeat([float(settings["stiffness_nm_per_rad_kg"]) * moved[j] for j in joints], 3)
     damp = np.repeat([damping[j] for j in joints], 3)
@@ -239,7 +240,7 @@ def _run(ctx: TakeContext) -> list[Finding]:
 
 CHECK = register(Check(
     name="tracking", run=_run, order=90, needs=frozenset({"tracking", "dynamics"}),
-    summary=("the physics proof: the humanoid driven in forward simulation by motors no stronger "
-            "than a person's, with human-like stiffness and damping, falls behind the take (a wrist "
-            "lag with its motors below their limit only warns)"),
+    summary=("the physics proof: the humanoid driven in forward simulation by motors no "
+             "stronger than a person's, with human-like stiffness and damping, falls behind the "
+             "take (a wrist lag with its motors below their limit only warns)"),
     settings={"steps_per_frame": Setting("integer", lo=1, hi=50)}))

@@ -7,6 +7,7 @@ import itertools
 
 import pytest
 from conftest import GESTURES
+
 from gesturelab.model.gst import read_gst
 from gesturelab.simulate.blend import library_findings
 from gesturelab.simulate.review.gesture_view import BlendCell, BlendMap, gesture_view, point_stem
@@ -36,8 +37,12 @@ def test_the_map_of_cross_is_the_blend_checks_sampling(cross):
     (region,) = [f for fs in findings.values() for f in fs if f.check == "blend"]
     assert f"in {len(failing)} of 25 sampled blends" in region.message
     assert {c.point[1] for c in failing} == {0.25, 0.5}
-    worst = bm.cell_of(region)
-    assert worst is not None and worst.point == (0.0, 0.5)  # "worst ... at speed 0, height 0.5"
+    worst = bm.worst_of(region)
+    assert worst is not None
+    cell, own = worst
+    assert cell.point == (0.0, 0.5)  # "worst ... at speed 0, height 0.5"
+    assert own.check == "self_collision" and own.value == region.value
+    assert f"frames {own.frames} of that blend" in region.message  # the blend's own frames
     assert view.consistency is not None
     assert view.consistency.joints == ("r_shoulder", "r_elbow", "l_shoulder", "l_elbow")
     assert all(m.moving for row in view.consistency.motions for m in row)

@@ -7,17 +7,18 @@ import mujoco
 import numpy as np
 import pytest
 from conftest import GESTURES
+from takes import min_jerk, plateau, rot, take
+
 from gesturelab.model.gst import read_gst
 from gesturelab.simulate.checks.joint_limit import check_joint_limits
 from gesturelab.simulate.checks.motion import check_angular_velocity
 from gesturelab.simulate.checks.ranges import frame_ranges
 from gesturelab.simulate.checks.torque import check_torques
-from gesturelab.simulate.playback import play
+from gesturelab.simulate.playback import joint_velocities, play
 from gesturelab.simulate.review.plots import chosen_series, findings_of
 from gesturelab.simulate.review.series import take_series
 from gesturelab.simulate.review.take_plots import series_row
 from gesturelab.simulate.settings import default_profile
-from takes import min_jerk, plateau, rot, take
 
 N = 80
 
@@ -85,20 +86,31 @@ def test_torque_series_are_mj_inverse_torques(profile, humanoid):
     g = _hyperextended()
     ts = take_series(g, humanoid, profile)
     t = profile["torque"]
-    pb = play(g, humanoid, window_s=float(t["smoothing_window_s"]),
-              order=int(t["smoothing_order"]), contacts=False)
+    # The state the take puts the humanoid in: its joints' rotations and their smoothed
+    # velocities and accelerations (the others at rest), as inverse dynamics sees it.
     m = humanoid.model
+    qpos = humanoid.qpos(g.joints, g.rotations)
+    joints = [j for j in humanoid.joints if j in g.joints]
+    rot = np.concatenate([g.rotations[:, g.joints.index(j)] for j in joints], axis=1)
+    vel, acc = joint_velocities(rot, len(joints), g.dt, float(t["smoothing_window_s"]),
+                                int(t["smoothing_order"]))
+    dofs = [humanoid.dof_address(j) + k for j in joints for k in range(3)]
     d = mujoco.MjData(m)
     flags = m.opt.disableflags
     m.opt.disableflags = flags | int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     try:
         oracle = np.zeros((g.n_frames, m.nv))
         for i in range(g.n_frames):
-            d.qpos[:], d.qvel[:], d.qacc[:] = pb.qpos[i], pb.qvel[i], pb.qacc[i]
+            d.qpos[:] = qpos[i]
+            d.qvel[:] = 0.0
+            d.qacc[:] = 0.0
+            d.qvel[dofs], d.qacc[dofs] = vel[i], acc[i]
             mujoco.mj_inverse(m, d)
             oracle[i] = d.qfrc_inverse
     finally:
         m.opt.disableflags = flags
+    pb = play(g, humanoid, window_s=float(t["smoothing_window_s"]),
+              order=int(t["smoothing_order"]), contacts=False)
     assert {s.where for s in ts.torques} == {"r_shoulder", "r_elbow"}
     for s in ts.torques:
         a = humanoid.dof_address(s.where)

@@ -84,7 +84,7 @@ def write_review(args: argparse.Namespace, reports: Sequence[TakeReport], gestur
     site = build_review(list(zip(reports, gestures, strict=True)), args.report,
                         profiles=profiles, roots=roots, size=tuple(args.size),
                         quality=args.quality, avatar=args.avatar, performer=args.performer,
-                        blend_grid=args.blend_grid)
+                        blend_grid=args.blend_grid, view=getattr(args, "view", None))
     # On stderr when stdout carries the JSON report (--json -).
     out = sys.stderr if getattr(args, "json", None) == "-" else sys.stdout
     print(f"wrote {site.index} ({site.takes} take{'s' if site.takes != 1 else ''}; "

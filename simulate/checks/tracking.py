@@ -20,7 +20,7 @@ against 20 steps).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -32,10 +32,10 @@ from gesturelab.model.humanoid import Humanoid, build_humanoid
 
 from ..findings import Finding
 from ..playback import JointTorques
-from .ranges import findings_over, span
-from .torque import torque_limits
 from ..settings import Setting
+from .ranges import findings_over, span
 from .registry import Check, TakeContext, register
+from .torque import torque_limits
 
 
 @dataclass(frozen=True)
@@ -94,6 +94,12 @@ def tracking_model(humanoid: Humanoid, joints: tuple[str, ...], limits: Mapping[
     return model
 
 
+#: Joints (without side prefix) that move only the hand.
+HAND_JOINTS = frozenset({"wrist", "radiocarpal"})
+#: A lag counts as caused by the torque limit when a motor saturated this many
+#: frames before it or during it (a clamped push shows as a lag a few frames later).
+SATURATION_LEAD_FRAMES = 5
+
 _MODELS: dict[tuple, tuple[mujoco.MjModel, mujoco.MjData]] = {}
 
 
@@ -144,7 +150,8 @@ def simulate_tracking(g: Gesture, humanoid: Humanoid, feedforward: JointTorques,
     full = humanoid.model
     moved = {}
     for j in joints:
-        moved[j] = float(full.body_subtreemass[humanoid.body_id(humanoid.skeleton.joint(j).segment)])
+        body = humanoid.body_id(humanoid.skeleton.joint(j).segment)
+        moved[j] = float(full.body_subtreemass[body])
     damping = {j: float(settings["damping_nms_per_rad_kg"]) * moved[j] for j in joints}
     stiff = np.repeat([float(settings["stiffness_nm_per_rad_kg"]) * moved[j] for j in joints], 3)
     damp = np.repeat([damping[j] for j in joints], 3)
@@ -183,6 +190,17 @@ def check_tracking(result: TrackingResult, settings: Mapping,
                    glitches: Mapping[str, list[tuple[int, int]]] | None = None) -> list[Finding]:
     """Runs of frames where the simulated body falls behind the take.
 
+    A lag has ``severity``, but at the wrist (:data:`HAND_JOINTS`) only where
+    a motor was at its human torque limit in it (or in the
+    :data:`SATURATION_LEAD_FRAMES` frames before): a hand flapped several times
+    a second with torque to spare (real waves: at most 12 of the wrist's 20 N m)
+    lags because the controller's feed-forward comes from dynamics smoothed
+    over 0.18 s and its impedance is sampled once a frame, not because of the
+    body; and the wrist is where capture is least reliable (issue #11). That
+    lag has ``unsaturated_hand_severity``. At the shoulder and elbow a lag
+    with torque to spare stays an error: it is how a take played several times
+    too fast is caught where the smoothed torques stay below the limits.
+
     Args:
         glitches: per joint, frame ranges already reported as ``spike``: no body
             follows a sensor glitch, and saying so again would report one defect
@@ -196,12 +214,19 @@ def check_tracking(result: TrackingResult, settings: Mapping,
             err[a:b + 4] = 0.0
         sat = result.saturated[:, i]
 
-        def message(worst, lim, f0, f1, w, j=j, sat=sat):
-            why = ("its muscles are at their torque limit" if sat[max(0, f0 - 5):f1 + 1].any()
-                   else "the motion is too abrupt to follow")
+        def strained(f0: int, f1: int, sat=sat) -> bool:
+            return bool(sat[max(0, f0 - SATURATION_LEAD_FRAMES):f1 + 1].any())
+
+        def message(worst, lim, f0, f1, w, j=j):
+            why = ("its muscles are at their torque limit" if strained(f0, f1) else
+                   "the motion is too abrupt for the tracking controller, with torque to "
+                   "spare: not a strength limit")
             return (f"{j} cannot follow the take: {worst:.0f} deg behind at {span(f0, f1)} "
                     f"(limit {lim:.0f} deg; {why})")
-        out += findings_over("tracking", settings["severity"], j, err, limit, "deg", message)
+        hand = j[2:] in HAND_JOINTS
+        for f in findings_over("tracking", settings["severity"], j, err, limit, "deg", message):
+            out.append(f if not hand or strained(f.first_frame, f.last_frame)
+                       else replace(f, severity=settings["unsaturated_hand_severity"]))
     return out
 
 
@@ -215,6 +240,7 @@ def _run(ctx: TakeContext) -> list[Finding]:
 
 CHECK = register(Check(
     name="tracking", run=_run, order=90, needs=frozenset({"tracking", "dynamics"}),
-    summary=("the physics proof: the humanoid driven in forward simulation by motors no stronger "
-            "than a person's, with human-like stiffness and damping, falls behind the take"),
+    summary=("the physics proof: the humanoid driven in forward simulation by motors no "
+             "stronger than a person's, with human-like stiffness and damping, falls behind the "
+             "take (a wrist lag with its motors below their limit only warns)"),
     settings={"steps_per_frame": Setting("integer", lo=1, hi=50)}))

@@ -23,8 +23,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from gesturelab.capture import (  # noqa: E402
-    DataFormat,
     FAST_TIMING,
+    DataFormat,
     Flock,
     FlockSetup,
     ProcessSettings,

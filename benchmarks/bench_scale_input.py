@@ -42,8 +42,8 @@ from gesturelab.capture.bvh import bvh_to_gesture  # noqa: E402
 from gesturelab.capture.bvh.reader import parse_bvh  # noqa: E402
 from gesturelab.capture.bvh.writer import format_bvh  # noqa: E402
 from gesturelab.model import quaternion as quat  # noqa: E402
-from gesturelab.model.gesture import make_gesture  # noqa: E402
 from gesturelab.model.exceptions import GestureLabError  # noqa: E402
+from gesturelab.model.gesture import make_gesture  # noqa: E402
 from gesturelab.model.gst import write_gst  # noqa: E402
 from gesturelab.model.skeleton import default_skeleton  # noqa: E402
 
@@ -181,7 +181,8 @@ def main(argv: list[str]) -> int:
             path.write_text(bvh_with_joints(n))
             sec, peak, outcome = run_bvh(path)
             brows.append((n, sec, peak))
-            print(f"  {n:>9,} extra joints ({path.stat().st_size / 1e6:7.1f} MB): {sec:7.2f} s CPU, "
+            mb = path.stat().st_size / 1e6
+            print(f"  {n:>9,} extra joints ({mb:7.1f} MB): {sec:7.2f} s CPU, "
                   f"{peak / 1e6:7.1f} MB peak, {outcome}")
         bs = [r[0] for r in brows]
         s_slope, s_ratio, s_exp = linearity(bs, [r[1] for r in brows], brows[0][1])

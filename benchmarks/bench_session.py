@@ -38,9 +38,16 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from gesturelab.capture import EmulatorServer, FlockEmulator, FlockSetup  # noqa: E402
-from gesturelab.capture import ProcessSettings, formats_for, parse_sensor_list  # noqa: E402
-from gesturelab.capture.session.studio import FlockStudio  # noqa: E402
+from session_script import SENSORS, TIMING, good_take, performance  # noqa: E402
+
+from gesturelab.capture import (  # noqa: E402  # noqa: E402
+    EmulatorServer,
+    FlockEmulator,
+    FlockSetup,
+    ProcessSettings,
+    formats_for,
+    parse_sensor_list,
+)
 from gesturelab.capture.session import (  # noqa: E402
     Prompter,
     SessionFolder,
@@ -48,12 +55,11 @@ from gesturelab.capture.session import (  # noqa: E402
     plan_variations,
     run_session,
 )
+from gesturelab.capture.session.studio import FlockStudio  # noqa: E402
 from gesturelab.simulate.session_preview import PreviewBodies, PreviewWorker  # noqa: E402
 from gesturelab.simulate.session_verdict import SessionBodies, judge_take  # noqa: E402
 from gesturelab.simulate.settings import default_profile  # noqa: E402
 from gesturelab.simulate.validation import body_humanoid  # noqa: E402
-
-from session_script import SENSORS, TIMING, good_take, performance  # noqa: E402
 
 PERFORMER, AVATAR = "performer_female", "long_limbs"
 GESTURELAB = [sys.executable, "-c", "import sys; from gesturelab.simulate.cli import main; "

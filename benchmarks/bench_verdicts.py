@@ -39,8 +39,15 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from defects import (ARM, FASTEST_REAL_SWING_DEG_S, beyond_people, caught,  # noqa: E402
-                     checks_for, defects, inject)
+from defects import (  # noqa: E402
+    ARM,
+    FASTEST_REAL_SWING_DEG_S,
+    beyond_people,
+    caught,
+    checks_for,
+    defects,
+    inject,
+)
 
 from gesturelab.capture.bvh import bvh_to_gesture  # noqa: E402
 from gesturelab.simulate.settings import default_profile  # noqa: E402

@@ -21,8 +21,14 @@ import numpy as np
 
 from .exceptions import GstFormatError, InvalidGestureError, UnknownJointError
 from .files import write_text_atomic
-from .gesture import (MAX_DURATION_MS, MAX_FRAMERATE_HZ, MAX_PARAMETERS, MIN_FRAMERATE_HZ,
-                      Gesture, expected_frame_range)
+from .gesture import (
+    MAX_DURATION_MS,
+    MAX_FRAMERATE_HZ,
+    MAX_PARAMETERS,
+    MIN_FRAMERATE_HZ,
+    Gesture,
+    expected_frame_range,
+)
 from .skeleton import Skeleton, canonical_joint_name, default_skeleton
 
 QuaternionOrder = Literal["wxyz", "xyzw"]
@@ -37,7 +43,7 @@ QUATERNION_DECIMALS = 6
 
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity)",
                      re.IGNORECASE)
-_NUMBERS = re.compile(r"(?:%s)(?: (?:%s))*" % (_NUMBER.pattern, _NUMBER.pattern), re.IGNORECASE)
+_NUMBERS = re.compile(rf"(?:{_NUMBER.pattern})(?: (?:{_NUMBER.pattern}))*", re.IGNORECASE)
 # Whitespace other than the format's separators (and line ends): never a separator.
 _OTHER_SPACE = re.compile(r"[^\S \t\r\n]")
 # Deleting these leaves nothing of a plain decimal number.
@@ -118,8 +124,8 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
             text = raw.decode("utf-8")
         except UnicodeDecodeError as e:
             bad_line = raw[: e.start].count(b"\n") + 1
-            raise GstFormatError(path, bad_line, f"expected UTF-8 text, found byte 0x{raw[e.start]:02x}"
-                                 ) from None
+            raise GstFormatError(path, bad_line,
+                                 f"expected UTF-8 text, found byte 0x{raw[e.start]:02x}") from None
     else:
         text = data
     skipped = 0  # bytes of raw before text[0]
@@ -144,7 +150,8 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
     def key(name: str) -> None:
         ln, s = take(f"the key {name!r}")
         if s != name:
-            raise GstFormatError(path, ln, f"expected the key {name!r} alone on its line, found {s!r}")
+            raise GstFormatError(path, ln,
+                                 f"expected the key {name!r} alone on its line, found {s!r}")
 
     key("name")
     ln, gname = take("the gesture's name")
@@ -175,7 +182,8 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
             raise GstFormatError(path, ln, f"expected a finite value for parameter {pname!r}, "
                                            f"found {pval!r}")
         if pname in params:
-            raise GstFormatError(path, ln, f"expected unique parameter names, found {pname!r} twice")
+            raise GstFormatError(path, ln,
+                                 f"expected unique parameter names, found {pname!r} twice")
         params[pname] = v
     key("framerate")
     ln, s = take("the frame rate (frames per second)")
@@ -245,7 +253,8 @@ def parse_gst(data: str | bytes, path: str = "<string>", *,
             continue
         toks = _SPLIT.split(s)
         if not frame_lines:
-            raise GstFormatError(path, ln, f"expected '*' to start the first key frame, found {s!r}")
+            raise GstFormatError(path, ln,
+                                 f"expected '*' to start the first key frame, found {s!r}")
         jname = toks[0]
         canon = canon_of.get(jname)
         if canon is None:
@@ -483,7 +492,7 @@ def format_gst(gesture: Gesture, *, comments: Sequence[str] = ()) -> str:
     out += ["framerate", _num(gesture.framerate), "duration", _num(gesture.duration_ms), ""]
     width = max(len(j) for j in gesture.joints) + 2
     d = QUATERNION_DECIMALS
-    rows = [f"{j:<{width}}" + "{:.%df} {:.%df} {:.%df} {:.%df}" % (d, d, d, d)
+    rows = [f"{j:<{width}}" + " ".join([f"{{:.{d}f}}"] * 4)
             for j in gesture.joints]
     for frame in gesture.rotations:
         out.append("*")

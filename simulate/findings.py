@@ -6,7 +6,6 @@ from dataclasses import asdict, dataclass
 from typing import Literal
 
 
-
 def __getattr__(name: str) -> object:
     """``CHECKS``: the names of the registered checks; every finding carries one."""
     if name == "CHECKS":

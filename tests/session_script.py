@@ -16,18 +16,16 @@ minimum-jerk transitions, a little seeded noise), each with one thing wrong:
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 
 import numpy as np
-
-import dataclasses
+from conftest import GESTURES, ROOT
 
 from gesturelab.capture import FAST_TIMING, Performance, Slip, parse_sensor_list
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import Gesture, make_gesture
 from gesturelab.model.gst import read_gst
-
-from conftest import GESTURES, ROOT
 
 SENSORS = "torso,r_upperarm,r_forearm,r_hand"
 #: The emulator's short waits, with room for a machine shared with other work: the

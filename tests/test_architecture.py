@@ -141,8 +141,8 @@ def test_readers_by_suffix_serve_every_command(tmp_path, capsys):
 
 def test_render_and_validate_give_the_same_verdicts(tmp_path, capsys):
     pytest.importorskip("imageio_ffmpeg")
-    from gesturelab.simulate.render.gl import choose_backend
     from gesturelab.simulate.render.exceptions import GLUnavailableError
+    from gesturelab.simulate.render.gl import choose_backend
 
     try:
         choose_backend()

@@ -2,14 +2,13 @@
 
 import numpy as np
 import pytest
+from conftest import GESTURES
 
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import make_gesture, sample_rotations
 from gesturelab.model.gst import read_gst
 from gesturelab.simulate.blend import align_takes, joint_motions
 from gesturelab.simulate.blend.events import turning_points
-
-from conftest import GESTURES
 
 
 def _warp(x):

@@ -2,13 +2,12 @@
 
 import numpy as np
 import pytest
+from conftest import GESTURES
 
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import sample_rotations
 from gesturelab.model.gst import read_gst, write_gst
 from gesturelab.simulate.blend import ParameterError, blend, blender, joint_motions
-
-from conftest import GESTURES
 
 
 @pytest.fixture(scope="module")

@@ -3,11 +3,10 @@
 import argparse
 
 import pytest
+from conftest import GESTURES
 
 from gesturelab.model.gst import read_gst
 from gesturelab.simulate.cli.blend import add_blend_arguments, run_blend
-
-from conftest import GESTURES
 
 
 def _run(argv):

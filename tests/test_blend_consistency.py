@@ -2,13 +2,12 @@
 
 import numpy as np
 import pytest
+from conftest import GESTURES
 
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gst import read_gst
 from gesturelab.simulate.blend import InconsistentTakesError, blender, check_consistency
 from gesturelab.simulate.settings import default_profile
-
-from conftest import GESTURES
 
 SECTION = default_profile()["consistency"]
 

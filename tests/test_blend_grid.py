@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import GESTURES
 
 from gesturelab.model.gst import read_gst
 from gesturelab.simulate.blend import (
@@ -13,8 +14,6 @@ from gesturelab.simulate.blend import (
 from gesturelab.simulate.blend.grid import describe_region
 from gesturelab.simulate.settings import default_profile
 from gesturelab.simulate.validation import humanoid_for
-
-from conftest import GESTURES
 
 PROFILE = default_profile()
 

@@ -3,12 +3,11 @@
 import mujoco
 import numpy as np
 import pytest
+from conftest import random_quaternions
 
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import make_gesture
 from gesturelab.simulate.blend import blend_space, weighted_rotation_mean, weights_for
-
-from conftest import random_quaternions
 
 
 def _takes(points, names=("speed", "size")):

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_bvh_mocap import CLIPS, needs_clips
+from test_bvh_synthetic import synthetic_bvh
 
 from gesturelab.capture.bvh import BvhBodyError, clip_body_profile, parse_bvh, read_bvh
 from gesturelab.model.body import parse_body_profile
-
-from test_bvh_mocap import CLIPS, needs_clips
-from test_bvh_synthetic import synthetic_bvh
 
 
 def _scaled(text: str, factor: float, joint: str | None = None) -> str:

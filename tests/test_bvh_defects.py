@@ -14,14 +14,22 @@ from __future__ import annotations
 import functools
 
 import pytest
+from defects import (
+    FASTEST_REAL_SWING_DEG_S,
+    beyond_people,
+    caught,
+    checks_for,
+    defects,
+    inject,
+    near_misses,
+    peak_arm_speed,
+    required,
+)
+from test_bvh_mocap import CLIPS, needs_clips
 
 from gesturelab.capture.bvh import bvh_to_gesture
 from gesturelab.simulate.settings import default_profile
 from gesturelab.simulate.validation import check_gesture, performer_humanoid
-
-from defects import (FASTEST_REAL_SWING_DEG_S, beyond_people, caught, checks_for, defects,
-                     inject, near_misses, peak_arm_speed, required)
-from test_bvh_mocap import CLIPS, needs_clips
 
 #: Every fourth clip: all four gestures, most styles, both CMU families.
 SAMPLE = CLIPS[::4]

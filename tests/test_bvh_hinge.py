@@ -11,13 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import assert_quaternions_close, random_quaternions
 
 from gesturelab.capture.bvh import parse_bvh
 from gesturelab.capture.bvh.kinematics import placement_joints, zero_offsets
 from gesturelab.capture.bvh.rest_pose import bone_hinge_axis
 from gesturelab.model import quaternion as quat
-
-from conftest import assert_quaternions_close, random_quaternions
 
 
 @pytest.mark.parametrize("seed", range(5))

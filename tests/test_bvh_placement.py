@@ -12,16 +12,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import assert_quaternions_close
 from scipy.spatial.transform import Rotation
+from test_bvh_mocap import CLIPS, MOCAP, needs_clips
 
 from gesturelab.capture.bvh import clip_body_profile, convert_clip, parse_bvh, read_bvh
 from gesturelab.capture.bvh.kinematics import local_rotations
 from gesturelab.capture.bvh.reader import BvhClip
 from gesturelab.simulate.settings import default_profile
 from gesturelab.simulate.validation import check_gesture, performer_humanoid
-
-from conftest import assert_quaternions_close
-from test_bvh_mocap import CLIPS, MOCAP, needs_clips
 
 #: One clip of each family and a far-away Bandai one.
 SAMPLES = ["bandai_namco/dataset-1_byebye_normal_001.bvh",

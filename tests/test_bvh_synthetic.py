@@ -20,6 +20,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+from test_bvh_mocap import angles_deg, avatar_bone_directions, best_yaw
 
 from gesturelab.capture.bvh import convert_clip, parse_bvh
 from gesturelab.capture.bvh.rest_pose import smallest_rotation
@@ -27,8 +28,6 @@ from gesturelab.model import quaternion as quat
 from gesturelab.model.exceptions import GestureLabError
 from gesturelab.model.gesture import make_gesture
 from gesturelab.model.skeleton import default_skeleton
-
-from test_bvh_mocap import angles_deg, avatar_bone_directions, best_yaw
 
 FPS = 60.0
 FRAMES = 150

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_bvh_mocap import CLIPS, MOCAP, needs_clips
 
 from gesturelab.capture.bvh import convert_clip, read_bvh
 from gesturelab.capture.bvh.kinematics import global_pose, local_rotations
@@ -21,8 +22,6 @@ from gesturelab.capture.bvh.topology import build_tree
 from gesturelab.model import quaternion as quat
 from gesturelab.simulate.checks.joint_limit import measures
 from gesturelab.simulate.settings import default_profile
-
-from test_bvh_mocap import CLIPS, MOCAP, needs_clips
 
 #: Anatomical ranges [deg] (about): humeral rotation, pronation/supination, wrist deviation.
 SHOULDER_TWIST = 120.0

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from gesturelab.capture.bvh import bvh_to_gesture, format_bvh, gesture_to_bvh, parse_bvh
-from gesturelab.simulate.cli.convert import add_convert_arguments, run_convert
 from gesturelab.capture.bvh.kinematics import global_pose
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import make_gesture
 from gesturelab.model.gst import read_gst, write_gst
 from gesturelab.model.skeleton import default_skeleton
+from gesturelab.simulate.cli.convert import add_convert_arguments, run_convert
 
 JOINTS = ("r_sternoclavicular", "r_shoulder", "r_elbow", "r_wrist", "l_shoulder", "l_elbow",
           "l_wrist", "vt6", "skullbase", "r_hip", "r_knee", "l_index1")

@@ -24,10 +24,10 @@ from gesturelab.capture import (
     read_raw_log,
     record_raw,
 )
-from gesturelab.simulate.cli.capture import add_capture_arguments, run_capture
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import make_gesture
 from gesturelab.model.gst import read_gst, write_gst
+from gesturelab.simulate.cli.capture import add_capture_arguments, run_capture
 
 CAL = 0.5
 RATE = 144.0

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from session_script import TIMING
 
 from gesturelab.capture import (
     EmulatorServer,
@@ -18,8 +19,6 @@ from gesturelab.capture import (
 from gesturelab.capture import protocol as p
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gesture import make_gesture
-
-from session_script import TIMING
 
 CAL = 0.4
 LAYOUT = "torso,r_upperarm,r_forearm,r_hand"

@@ -10,12 +10,11 @@ import sys
 import time
 from pathlib import Path
 
+from session_script import SENSORS, good_take, performance, scripted_performer
 
 from gesturelab.capture import EmulatorServer, FlockEmulator
 from gesturelab.capture.session import read_session_log
 from gesturelab.model.gst import read_gst
-
-from session_script import SENSORS, good_take, performance, scripted_performer
 
 #: ``gesturelab`` as this interpreter runs it.
 GESTURELAB = [sys.executable, "-c", "import sys; from gesturelab.simulate.cli import main; "

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from session_script import SENSORS, TIMING, good_take, performance
 
 from gesturelab.capture import (
     EmulatorServer,
@@ -36,8 +37,6 @@ from gesturelab.capture.session import (
 from gesturelab.capture.session.studio import FlockStudio
 from gesturelab.model import quaternion as quat
 from gesturelab.model.gst import write_gst
-
-from session_script import SENSORS, TIMING, good_take, performance
 
 
 def test_variations_are_every_combination_then_the_extra_points():
@@ -191,10 +190,10 @@ def test_a_sensor_moved_between_takes_is_found_against_the_session_calibration(t
 
 
 def test_the_finished_gesture_check_names_the_failing_blend_region():
+    from conftest import GESTURES
+
     from gesturelab.simulate.cli.session import gesture_check
     from gesturelab.simulate.validation import ValidationOptions
-
-    from conftest import GESTURES
 
     kept = [(p, None) for p in sorted((GESTURES / "cross").glob("*.gst"))]
     lines, ok = gesture_check(kept, ValidationOptions(blend_grid=3))
@@ -248,11 +247,11 @@ def test_exit_codes_of_a_session():
 
 
 def test_verdicts_name_the_take_that_disagrees():
+    from session_script import extra_turn_take
+
     from gesturelab.simulate.session_verdict import SessionBodies, judge_take
     from gesturelab.simulate.settings import default_profile
     from gesturelab.simulate.validation import body_humanoid
-
-    from session_script import extra_turn_take
 
     profile = default_profile()
     bodies = SessionBodies(body_humanoid("performer_female"), "performer_female",

@@ -3,12 +3,11 @@
 import mujoco
 import numpy as np
 import pytest
+from takes import plateau, rot, take
 
 from gesturelab.simulate.checks.contacts import check_ground, check_self_collision
 from gesturelab.simulate.playback import play
 from gesturelab.simulate.settings import default_profile
-
-from takes import plateau, rot, take
 
 P = default_profile()
 N = 60
@@ -88,9 +87,9 @@ def test_foot_below_the_floor_is_found_and_a_small_dip_is_not(humanoid):
 def test_playback_contacts_are_every_pairs_contacts_in_every_frame(humanoid):
     """Pairs of unmoved segments are detected once, the rest per frame: the same contacts
     as MuJoCo's collision detection on the whole body in every frame."""
-    from gesturelab.model.gst import read_gst
-
     from conftest import GESTURES
+
+    from gesturelab.model.gst import read_gst
 
     m = humanoid.model
     d = mujoco.MjData(m)

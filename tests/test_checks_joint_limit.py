@@ -3,12 +3,11 @@
 import mujoco
 import numpy as np
 import pytest
+from takes import plateau, rot, take
 
 from gesturelab.model import quaternion as quat
 from gesturelab.simulate.checks.joint_limit import check_joint_limits, measures
 from gesturelab.simulate.settings import default_profile
-
-from takes import plateau, rot, take
 
 S = default_profile()["joint_limit"]
 N = 100

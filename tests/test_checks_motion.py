@@ -2,12 +2,11 @@
 
 import numpy as np
 import pytest
+from takes import min_jerk, rot, take
 
 from gesturelab.model import quaternion as quat
 from gesturelab.simulate.checks.motion import check_angular_velocity, check_spikes
 from gesturelab.simulate.settings import default_profile
-
-from takes import min_jerk, rot, take
 
 P = default_profile()
 N = 80

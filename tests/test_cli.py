@@ -6,10 +6,9 @@ import sys
 
 import mujoco
 import pytest
+from conftest import GESTURES
 
 from gesturelab.simulate.cli import main, validate_main
-
-from conftest import GESTURES
 
 
 def test_validate_lists_the_four_b25_takes(capsys):

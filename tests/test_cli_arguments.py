@@ -6,6 +6,7 @@ import argparse
 
 import pytest
 from conftest import GESTURES
+
 from gesturelab.simulate.cli import main
 from gesturelab.simulate.cli.arguments import assignment, number, take_name, unique_assignments
 

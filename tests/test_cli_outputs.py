@@ -8,6 +8,7 @@ import shutil
 
 import pytest
 from conftest import GESTURES
+
 from gesturelab.simulate.cli import main, validate_main
 from gesturelab.simulate.cli.outputs import (
     OutputOverInputError,

@@ -9,6 +9,7 @@ import sys
 import pytest
 import yaml
 from conftest import ROOT
+
 from gesturelab.simulate.cli import get_argument_parser, main
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import shutil
 
 from conftest import GESTURES
+
 from gesturelab.simulate.cli import main, validate_main
 
 

@@ -9,6 +9,7 @@ import sys
 import xml.etree.ElementTree as ET
 
 from conftest import GESTURES
+
 from gesturelab.simulate.cli import validate_main
 
 CROSS = GESTURES / "cross"  # every take passes, one fails on its blends: exit 1

@@ -2,12 +2,11 @@
 
 import numpy as np
 import pytest
+from conftest import assert_quaternions_close, random_quaternions
 
 from gesturelab.model import quaternion as quat
 from gesturelab.model.exceptions import InvalidGestureError
 from gesturelab.model.gesture import Gesture, expected_frame_range, make_gesture
-
-from conftest import assert_quaternions_close, random_quaternions
 
 
 def _take(rng, frames=20, joints=("r_shoulder", "r_elbow")) -> Gesture:

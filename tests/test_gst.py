@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import assert_quaternions_close, random_quaternions
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -11,8 +12,6 @@ from gesturelab.model import quaternion as quat
 from gesturelab.model.exceptions import GestureLabError, GstFormatError
 from gesturelab.model.gesture import make_gesture
 from gesturelab.model.gst import format_gst, parse_gst, read_gst, write_gst
-
-from conftest import assert_quaternions_close, random_quaternions
 
 HEADER = """# gesture b_25
 name

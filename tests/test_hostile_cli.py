@@ -32,11 +32,10 @@ import pytest
 hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
+from takes import rot, take  # noqa: E402
 
 from gesturelab.model.gst import format_gst  # noqa: E402
 from gesturelab.simulate.cli import main  # noqa: E402
-
-from takes import rot, take  # noqa: E402
 
 #: Tokens hostile files are made of.
 HOSTILE = [b"1e308", b"-1e308", b"1e-320", b"nan", b"-inf", b"0", b"-0", b"-1", b"1000",
@@ -90,9 +89,17 @@ def seeds(tmp_path_factory):
 
 def _raw_log(folder: Path, g) -> bytes:
     """A short raw log, recorded from the emulator over a pseudo-terminal."""
-    from gesturelab.capture import (FAST_TIMING, EmulatorServer, Flock, FlockEmulator,
-                                    FlockSetup, Performance, formats_for, parse_sensor_list,
-                                    record_raw)
+    from gesturelab.capture import (
+        FAST_TIMING,
+        EmulatorServer,
+        Flock,
+        FlockEmulator,
+        FlockSetup,
+        Performance,
+        formats_for,
+        parse_sensor_list,
+        record_raw,
+    )
 
     layout = parse_sensor_list("torso,r_upperarm,r_forearm")
     perf = Performance(g, layout, calibration_s=0.3)

@@ -16,6 +16,8 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 import pytest
+from conftest import GESTURES
+from takes import rot, take
 
 from gesturelab.capture.bvh.errors import BvhFormatError
 from gesturelab.capture.bvh.reader import parse_bvh
@@ -23,9 +25,6 @@ from gesturelab.capture.bvh.topology import build_tree
 from gesturelab.model.exceptions import GstFormatError
 from gesturelab.model.gst import format_gst, parse_gst, read_gst, write_gst
 from gesturelab.simulate.cli import main, validate_main
-
-from conftest import GESTURES
-from takes import rot, take
 
 WAVE = GESTURES / "wave" / "wave.gst"
 

@@ -3,12 +3,11 @@
 import mujoco
 import numpy as np
 import pytest
+from conftest import assert_quaternions_close
 
 from gesturelab.model import quaternion as quat
 from gesturelab.model.humanoid import WORLD_FROM_HANIM, build_humanoid
 from gesturelab.model.skeleton import default_skeleton
-
-from conftest import assert_quaternions_close
 
 
 def world(p):

@@ -3,10 +3,9 @@
 import mujoco
 import numpy as np
 import pytest
+from conftest import assert_quaternions_close, random_quaternions
 
 from gesturelab.model import quaternion as quat
-
-from conftest import assert_quaternions_close, random_quaternions
 
 
 def test_multiply_matches_mujoco(rng):

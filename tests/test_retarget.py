@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from takes import plateau, rot, take
 
 from gesturelab.model import quaternion as quat
 from gesturelab.model.body import parse_body_profile, read_body_profile
@@ -11,8 +12,6 @@ from gesturelab.simulate.checks.limb_length import check_limb_length, compare, s
 from gesturelab.simulate.cli import main
 from gesturelab.simulate.retarget import retarget
 from gesturelab.simulate.settings import default_profile
-
-from takes import plateau, rot, take
 
 P = default_profile()
 N = 70

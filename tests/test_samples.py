@@ -4,9 +4,9 @@ import filecmp
 import runpy
 from pathlib import Path
 
-from gesturelab.model.gst import read_gst
-
 from conftest import GESTURES
+
+from gesturelab.model.gst import read_gst
 
 
 def test_generator_reproduces_the_checked_in_files(tmp_path):

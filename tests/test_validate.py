@@ -6,14 +6,13 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 import pytest
+from conftest import GESTURES
+from takes import plateau, rot, take
 
 from gesturelab.model.exceptions import ProfileError
 from gesturelab.model.gst import write_gst
 from gesturelab.simulate.cli import main, validate_main
 from gesturelab.simulate.settings import default_profile, find_library_profile, read_profile_file
-
-from conftest import GESTURES
-from takes import plateau, rot, take
 
 
 def bad_take(path):

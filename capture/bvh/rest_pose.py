@@ -39,7 +39,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from gesturelab.model import quaternion as quat
-
 from gesturelab.model.skeleton import default_skeleton
 
 from .kinematics import global_pose

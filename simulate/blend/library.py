@@ -9,7 +9,6 @@ blend-space validation. ``validate`` does the same through
 
 from __future__ import annotations
 
-
 from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid
 

@@ -104,7 +104,8 @@ def check_self_collision(contacts: Contacts, n_frames: int, humanoid: Humanoid,
 
 def check_ground(contacts: Contacts, n_frames: int, humanoid: Humanoid,
                  settings: Mapping) -> list[Finding]:
-    """One finding per segment and run of frames sunk deeper than ``max_depth_cm`` into the floor."""
+    """One finding per segment and run of frames sunk deeper than ``max_depth_cm`` into the
+    floor."""
     m = humanoid.model
 
     def key(body1: int, body2: int):

@@ -30,8 +30,8 @@ from gesturelab.model.gesture import Gesture
 from gesturelab.model.humanoid import Humanoid
 
 from ..findings import Finding
-from .ranges import findings_over, frame_ranges, span
 from ..settings import Setting
+from .ranges import findings_over, frame_ranges, span
 from .registry import Check, TakeContext, register
 
 TRUNK_AND_HEAD = ("sacrum", "pelvis", "l5", "l3", "l1", "t10", "t6", "t1", "c4", "c2", "skull")

@@ -32,8 +32,8 @@ from gesturelab.capture.session import (
     parse_grid_flag,
     parse_point_flag,
     plan_variations,
-    run_session as run_session_loop,
 )
+from gesturelab.capture.session import run_session as run_session_loop
 from gesturelab.model.gesture import Gesture
 
 from ..report import EXIT_BAD_INPUT, EXIT_IMPLAUSIBLE, EXIT_OK

@@ -39,7 +39,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from gesturelab.model.exceptions import GestureLabError  # noqa: E402
-from gesturelab.simulate.library import discover  # noqa: E402
+from gesturelab.simulate.discovery import discover  # noqa: E402
 from gesturelab.simulate.render.batch import render_reports  # noqa: E402
 from gesturelab.simulate.review import build_review  # noqa: E402
 from gesturelab.simulate.settings import profile_for  # noqa: E402

@@ -37,9 +37,9 @@ from .checks.registry import (
     run_take_checks,
     take_checks,
 )
+from .discovery import discover
 from .executor import TasksInterrupted
 from .findings import Finding
-from .library import discover
 from .readers import read_take, reader_for
 from .report import EXIT_BAD_INPUT, TakeReport, exit_code
 from .settings import Profile, profile_for

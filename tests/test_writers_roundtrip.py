@@ -99,7 +99,7 @@ def test_bvh_writer_writes_what_the_importer_reads_back(tmp_path_factory, statur
 def test_the_mjcf_written_loads_as_the_same_model(stature, mass, sex):
     import mujoco
 
-    from gesturelab.simulate.profiles import humanoid_from_options
+    from gesturelab.simulate.body_options import humanoid_from_options
 
     try:
         h = humanoid_from_options(stature=stature, mass=mass, sex=sex)

@@ -21,13 +21,13 @@ from .events import joint_motions as joint_motions
 from .exceptions import BlendError as BlendError
 from .exceptions import InconsistentTakesError as InconsistentTakesError
 from .exceptions import ParameterError as ParameterError
+from .gesture_findings import DEFAULT_BLEND_GRID as DEFAULT_BLEND_GRID
+from .gesture_findings import library_findings as library_findings
 from .grid import BlendSpaceReport as BlendSpaceReport
 from .grid import validate_blend_space as validate_blend_space
 from .interpolate import Weights as Weights
 from .interpolate import weighted_rotation_mean as weighted_rotation_mean
 from .interpolate import weights_for as weights_for
-from .library import DEFAULT_BLEND_GRID as DEFAULT_BLEND_GRID
-from .library import library_findings as library_findings
 from .space import BlendSpace as BlendSpace
 from .space import blend_space as blend_space
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..library import discover
+from ..discovery import discover
 from ..report import EXIT_BAD_INPUT, EXIT_OK
 from .arguments import add_xyzw, assignment, quaternion_order, unique_assignments
 from .errors import guarded
@@ -45,10 +45,10 @@ def run_blend(args: argparse.Namespace) -> int:
     With ``--render``: the blend is checked like a take, its findings printed,
     and the exit code is its verdict.
     """
+    from gesturelab.model.files import write_text_atomic
     from gesturelab.model.gst import format_gst
 
     from ..blend import blender
-    from ..io import write_text_atomic
     from ..readers import read_take
     from ..settings import profile_for
 

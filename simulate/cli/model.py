@@ -50,7 +50,7 @@ def _body(args: argparse.Namespace) -> str | None:
 @guarded()
 def run_model(args: argparse.Namespace) -> int:
     """Write the humanoid's MJCF to ``--xml`` (or stdout); 0 when written."""
-    from ..profiles import humanoid_from_options
+    from ..body_options import humanoid_from_options
 
     body = _body(args)
     refuse_overwrite({"--xml": args.xml}, existing_files([body]))
@@ -60,7 +60,7 @@ def run_model(args: argparse.Namespace) -> int:
     if args.xml == "-":
         sys.stdout.write(xml)
     else:
-        from ..io import write_text_atomic
+        from gesturelab.model.files import write_text_atomic
 
         write_text_atomic(args.xml, xml)
         print(f"wrote {args.xml}: {len(humanoid.joints)} joints, {humanoid.mass:g} kg, "

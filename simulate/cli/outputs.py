@@ -53,7 +53,7 @@ def run_inputs(paths: Iterable[str | os.PathLike[str]], *,
     Returns:
         The take files found, the ``gesturelab.toml`` governing each, and ``also``.
     """
-    from ..library import discover
+    from ..discovery import discover
     from ..settings import find_library_profile
 
     found = discover(paths)

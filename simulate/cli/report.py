@@ -75,7 +75,7 @@ def write_review(args: argparse.Namespace, reports: Sequence[TakeReport], gestur
 
     Raises what :func:`gesturelab.simulate.review.build_review` raises.
     """
-    from ..library import discover
+    from ..discovery import discover
     from ..review import build_review
 
     roots = discover(args.paths).roots  # the library root of each take, as validation found

@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+from gesturelab.model.files import write_text_atomic
+
+from ..discovery import discover
 from ..escapes import printable
-from ..io import write_text_atomic
-from ..library import discover
 from ..report import EXIT_BAD_INPUT, format_severity_notes, format_summary, format_take
 from ..validation import ValidationOptions, read_take_report, validate_paths
 from .arguments import (

@@ -4,7 +4,8 @@ Prints the time of ``validate gestures/b_25/sweep_slow_big.gst`` in a fresh
 process, with the compiled-model cache warm and with an empty cache (the
 very first run on a machine), as ratios against ``import mujoco, numpy,
 scipy`` measured in the same run (target 1.5x, stretch 1.2x). Each figure is
-the best of several runs, interleaved so that load on the machine hits both.
+the best of several runs, interleaved so that load on the machine hits both;
+bytecode is written as on a user's machine (the first run compiles it).
 
     python benchmarks/bench_coldstart.py
 """
@@ -26,7 +27,11 @@ BASELINE = [sys.executable, "-c", "import mujoco, numpy, scipy"]
 
 
 def _run(cmd: list[str], cache: str) -> float:
-    env = {**os.environ, "GESTURELAB_CACHE": cache}
+    # Bytecode as a user's machine keeps it: PYTHONDONTWRITEBYTECODE (set in some sandboxes
+    # and CI images) would recompile gesturelab's modules at every start, while the
+    # baseline's site-packages came compiled.
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["GESTURELAB_CACHE"] = cache
     t = time.perf_counter()
     subprocess.run(cmd, check=False, capture_output=True, cwd=ROOT, env=env)
     return time.perf_counter() - t

@@ -29,14 +29,15 @@ import os
 import signal
 from collections import deque
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from typing import Generic, TextIO, TypeVar
+from typing import TYPE_CHECKING, Generic, TextIO, TypeVar
 
 from gesturelab.model.exceptions import GestureLabError
 
 from .progress_line import RunProgress
+
+if TYPE_CHECKING:  # pragma: no cover - the pool is imported when one runs (a fast cold start)
+    from concurrent.futures import Future, ProcessPoolExecutor
 
 T = TypeVar("T")
 U = TypeVar("U")
@@ -202,6 +203,8 @@ def _ignore_sigint() -> None:
 
 
 def _pool(workers: int) -> ProcessPoolExecutor:
+    from concurrent.futures import ProcessPoolExecutor
+
     return ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
 
 
@@ -237,6 +240,9 @@ def _run_pool(fn, items, prep, jobs: int, progress: RunProgress) -> RunResult:
 def _pool_round(fn, items, prep, workers: int, pending: deque, outcomes: list,
                 progress: RunProgress) -> list[int]:
     """Run pending items on one pool until done or it breaks; the suspects of a break."""
+    from concurrent.futures import FIRST_COMPLETED, wait
+    from concurrent.futures.process import BrokenProcessPool
+
     pool = _pool(workers)
     in_flight: dict[Future, int] = {}
     try:
@@ -270,6 +276,8 @@ def _pool_round(fn, items, prep, workers: int, pending: deque, outcomes: list,
 
 def _run_alone(fn, item) -> Outcome:
     """``fn(item)`` in a worker process of its own: a dead worker is this item's error."""
+    from concurrent.futures.process import BrokenProcessPool
+
     pool = _pool(1)
     try:
         return pool.submit(call, fn, item).result()

@@ -40,7 +40,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from session_script import SENSORS, TIMING, good_take, performance  # noqa: E402
 
-from gesturelab.capture import (  # noqa: E402  # noqa: E402
+from gesturelab.capture import (  # noqa: E402
     EmulatorServer,
     FlockEmulator,
     FlockSetup,

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import os
 import re
-import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +28,7 @@ from .gesture import (
     Gesture,
     expected_frame_range,
 )
+from .plain_numbers import NOT_NUMBER_BYTE, SPACE_BYTE, numbers_per_line, parse_numbers
 from .skeleton import Skeleton, canonical_joint_name, default_skeleton
 
 QuaternionOrder = Literal["wxyz", "xyzw"]
@@ -51,10 +51,6 @@ _DECIMAL_CHARS = str.maketrans("", "", "0123456789+-.eE")
 _SPLIT = re.compile(r"[ \t]+")
 _HEADER_KEYS = ("name", "nparameters", "framerate", "duration")
 # Bytes that may stand in the numbers of a joint line once its name is blanked.
-_NOT_NUMBER_BYTE = np.ones(256, dtype=bool)
-_NOT_NUMBER_BYTE[list(b"0123456789+-.eE \t\n")] = False
-_SPACE_BYTE = np.zeros(256, dtype=bool)
-_SPACE_BYTE[list(b" \t\n")] = True
 
 
 @dataclass(frozen=True)
@@ -406,30 +402,15 @@ def _regular_body(raw: bytes, start: int, first_line: int, skeleton: Skeleton
             elif np.any(col != ch):
                 return None
             buf[at + k] = 32  # the name goes: numbers only are left
-    if np.any(_NOT_NUMBER_BYTE[buf]):
+    if np.any(NOT_NUMBER_BYTE[buf]):
         return None  # nan, inf, other whitespace, letters: the general path says which
-    space = _SPACE_BYTE[buf]
-    if not space[0]:
+    if not SPACE_BYTE[buf[0]]:
         return None  # the first line is the first frame's '*', blanked
-    token_start = np.empty(buf.size, dtype=bool)  # a byte that starts a number
-    token_start[0] = False
-    np.greater(space[:-1], space[1:], out=token_start[1:])
-    del space
-    at = np.flatnonzero(token_start)
-    del token_start
-    line_of = np.searchsorted(starts, at, side="right")  # 1-based line within the body
-    del at
-    per_line = np.bincount(line_of, minlength=n_lines + 1)[1:].reshape(nf, nj + 1)
-    del line_of
+    per_line = numbers_per_line(buf, starts).reshape(nf, nj + 1)
     if per_line[:, 0].any() or np.any(per_line[:, 1:] != 4):
         return None
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        try:
-            values = np.fromstring(buf.tobytes(), dtype=np.float64, sep=" ")
-        except (ValueError, DeprecationWarning):
-            return None
-    if values.size != nf * nj * 4:
+    values = parse_numbers(buf.tobytes())
+    if values is None or values.size != nf * nj * 4:
         return None
     rot = values.reshape(nf, nj, 4)
     line_no = first_line + np.arange(n_lines).reshape(nf, nj + 1)

@@ -20,13 +20,13 @@ from __future__ import annotations
 import math
 import os
 import re
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from gesturelab.model.gesture import MAX_DURATION_MS, MAX_FRAMERATE_HZ, MIN_FRAMERATE_HZ
+from gesturelab.model.plain_numbers import NOT_NUMBER_BYTE, numbers_per_line, parse_numbers
 
 from .errors import BvhFormatError
 
@@ -381,13 +381,6 @@ def _motion(lines: list[str], start: int, n_channels: int, path: str
     return frame_time, data, data_lines[0]
 
 
-# Bytes of a motion section of plain numbers (anything else: the general path says what).
-_NOT_NUMBER_BYTE = np.ones(256, dtype=bool)
-_NOT_NUMBER_BYTE[list(b"0123456789+-.eE \t\n")] = False
-_SPACE_BYTE = np.zeros(256, dtype=bool)
-_SPACE_BYTE[list(b" \t\n")] = True
-
-
 def _numeric_rows(lines: list[str], start: int, n_channels: int
                   ) -> tuple[np.ndarray, int | None] | None:
     """The motion lines from ``lines[start]`` on, parsed in one pass with numpy.
@@ -403,29 +396,16 @@ def _numeric_rows(lines: list[str], start: int, n_channels: int
     except UnicodeEncodeError:
         return None
     b = np.frombuffer(raw, dtype=np.uint8)
-    if b.size == 0 or np.any(_NOT_NUMBER_BYTE[b]):
+    if b.size == 0 or np.any(NOT_NUMBER_BYTE[b]):
         return None
-    space = _SPACE_BYTE[b]
-    token_start = np.empty(b.size, dtype=bool)  # a byte that starts a number
-    token_start[0] = not space[0]
-    np.greater(space[:-1], space[1:], out=token_start[1:])
-    del space
-    at = np.flatnonzero(token_start)
-    del token_start
     line_starts = np.concatenate([[0], np.flatnonzero(b == 10) + 1])
-    per_line = np.bincount(np.searchsorted(line_starts, at, side="right") - 1,
-                           minlength=line_starts.size)
-    del at
+    per_line = numbers_per_line(b, line_starts)
     frames = np.flatnonzero(per_line)
     if np.any(per_line[frames] != n_channels):
         return None
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        try:
-            values = np.fromstring(raw, dtype=np.float64, sep=" ")
-        except (ValueError, DeprecationWarning):
-            return None
-    if values.size != frames.size * n_channels or not np.all(np.isfinite(values)):
+    values = parse_numbers(raw)
+    if values is None or values.size != frames.size * n_channels or \
+            not np.all(np.isfinite(values)):
         return None
     first = start + int(frames[0]) + 1 if frames.size else None
     return values.reshape(frames.size, n_channels), first

@@ -27,9 +27,9 @@ from gesturelab.model.humanoid import Humanoid
 from ..blend import Blender, BlendError, MotionSettings, blender, joint_motions
 from ..blend.events import JointMotion
 from ..blend.grid import validate_blend_space
+from ..checks.registry import take_checks
 from ..findings import Finding
 from ..settings import Profile
-from ..validation import TAKE_CHECKS
 
 
 @dataclass(frozen=True, eq=False)
@@ -168,7 +168,8 @@ def blend_map(labels: Sequence[str], takes: Sequence[Gesture], profile: Profile,
         BlendError: the takes cannot be blended.
     """
     b = blender(takes, labels, consistency=profile["consistency"], strict=False)
-    own = {lab: [f for f in fs if f.check in TAKE_CHECKS] for lab, fs in take_findings.items()}
+    per_take = {c.name for c in take_checks()}  # the registry's, as the blend check runs them
+    own = {lab: [f for f in fs if f.check in per_take] for lab, fs in take_findings.items()}
     report = validate_blend_space(b, profile, humanoid, n, own)
     cells = []
     for s in report.samples:
